@@ -106,7 +106,11 @@ impl Rational {
         if int_part.is_empty() && frac_part.is_empty() {
             return None;
         }
-        if !int_part.bytes().chain(frac_part.bytes()).all(|b| b.is_ascii_digit()) {
+        if !int_part
+            .bytes()
+            .chain(frac_part.bytes())
+            .all(|b| b.is_ascii_digit())
+        {
             return None;
         }
         let mut num: i128 = 0;
@@ -120,7 +124,14 @@ impl Rational {
         } else {
             Rational::new(num, pow10(scale.unsigned_abs())?)?
         };
-        Some(if neg { Rational { num: -r.num, den: r.den } } else { r })
+        Some(if neg {
+            Rational {
+                num: -r.num,
+                den: r.den,
+            }
+        } else {
+            r
+        })
     }
 }
 
@@ -174,9 +185,7 @@ impl Ord for Number {
         self.to_f64()
             .total_cmp(&other.to_f64())
             .then_with(|| match (self, other) {
-                (Number::Rational(a), Number::Rational(b)) => {
-                    (a.num, a.den).cmp(&(b.num, b.den))
-                }
+                (Number::Rational(a), Number::Rational(b)) => (a.num, a.den).cmp(&(b.num, b.den)),
                 (Number::Rational(_), Number::Float(_)) => Ordering::Less,
                 (Number::Float(_), Number::Rational(_)) => Ordering::Greater,
                 (Number::Float(a), Number::Float(b)) => a.to_bits().cmp(&b.to_bits()),
@@ -276,6 +285,7 @@ impl Number {
     }
 
     /// `self + other`.
+    #[allow(clippy::should_implement_trait)]
     pub fn add(self, other: Number) -> Number {
         if let (Number::Rational(a), Number::Rational(b)) = (self, other) {
             if let Some(r) = a.checked_add(b) {
@@ -286,6 +296,7 @@ impl Number {
     }
 
     /// `self * other`.
+    #[allow(clippy::should_implement_trait)]
     pub fn mul(self, other: Number) -> Number {
         if let (Number::Rational(a), Number::Rational(b)) = (self, other) {
             if let Some(r) = a.checked_mul(b) {
@@ -299,6 +310,7 @@ impl Number {
     }
 
     /// `-self`.
+    #[allow(clippy::should_implement_trait)]
     pub fn neg(self) -> Number {
         match self {
             Number::Rational(r) => match r.num.checked_neg() {
@@ -400,7 +412,10 @@ mod tests {
 
     #[test]
     fn displays_short_decimals() {
-        assert_eq!(Number::parse_decimal("275.56").unwrap().to_string(), "275.56");
+        assert_eq!(
+            Number::parse_decimal("275.56").unwrap().to_string(),
+            "275.56"
+        );
         assert_eq!(Number::ratio(1, 3).to_string(), "1/3");
         assert_eq!(Number::int(-2).to_string(), "-2");
     }

@@ -1,0 +1,526 @@
+//! The rigid-body derivation: a [`Chain`] in, symbolic `M(q)`, `C(q, qd)`, `G(q)`,
+//! inverse dynamics and tool kinematics out, for any number of joints.
+//!
+//! - link transforms from the D-H table, with `sin q_i`, `cos q_i` as atoms;
+//! - centres of mass, joint axes, linear and angular Jacobians (geometric, by cross products);
+//! - `M = sum_i m_i Jv_i^T Jv_i + Jw_i^T R_i I_i R_i^T Jw_i`;
+//! - `C` from the Christoffel symbols of `M`, so `Mdot - 2C` is skew-symmetric;
+//! - `G = dP/dq` with `P = -sum_i m_i g . p_ci`;
+//! - `tau = M qdd + C qd + G`, simplified as one expression per joint;
+//! - the tool point, its axis, its 3 x n linear Jacobian `J` and `J^T f`.
+//!
+//! Every quantity is simplified as it is formed ([`Simplifier`]), so intermediate results
+//! stay canonical and shared.
+
+use crate::chain::{Chain, Convention, JointKind};
+use crate::expr::{Arena, Id, Var, VarKind};
+use crate::number::Number;
+use crate::simplify::Simplifier;
+
+/// How the derivation treats numeric model parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Parameters {
+    /// Fold every parameter into the equations as an exact constant (for code generation).
+    Numeric,
+    /// Keep nonzero lengths, masses, centres of mass, inertias and gravity as named
+    /// symbols (`a1`, `m2`, `Ixx2`, `g`, ...), for textbook-style equations. Twists and
+    /// angle offsets stay numeric so that their sines and cosines stay exact.
+    Symbolic,
+}
+
+/// Options of [`derive`].
+#[derive(Clone, Copy, Debug)]
+pub struct DeriveOptions {
+    /// Numeric or symbolic parameters.
+    pub parameters: Parameters,
+    /// Expansion budget of the simplifier (terms per subexpression).
+    pub budget: usize,
+}
+
+impl Default for DeriveOptions {
+    fn default() -> DeriveOptions {
+        DeriveOptions {
+            parameters: Parameters::Numeric,
+            budget: 256,
+        }
+    }
+}
+
+/// The symbols of a derivation.
+#[derive(Clone, Debug)]
+pub struct Symbols {
+    /// Joint positions `q1..qn`.
+    pub q: Vec<Var>,
+    /// Joint velocities `qd1..qdn`.
+    pub qd: Vec<Var>,
+    /// Joint accelerations `qdd1..qddn`.
+    pub qdd: Vec<Var>,
+    /// The force `fx, fy, fz` (base frame) applied at the tool point.
+    pub force: [Var; 3],
+    /// Symbolic parameters and their values (empty with [`Parameters::Numeric`]).
+    pub parameters: Vec<(Var, Number)>,
+}
+
+/// Everything derived from a chain. Matrices are row-major `Vec<Vec<Id>>`.
+#[derive(Clone, Debug)]
+pub struct Derivation {
+    /// The arena all ids point into.
+    pub arena: Arena,
+    /// The symbols.
+    pub symbols: Symbols,
+    /// Number of joints.
+    pub dof: usize,
+    /// Inertia matrix `M(q)`, n x n, symmetric.
+    pub mass_matrix: Vec<Vec<Id>>,
+    /// Christoffel-consistent Coriolis matrix `C(q, qd)`, n x n.
+    pub coriolis_matrix: Vec<Vec<Id>>,
+    /// `C(q, qd) qd`.
+    pub coriolis_torque: Vec<Id>,
+    /// Gravity torques `G(q) = dP/dq`.
+    pub gravity: Vec<Id>,
+    /// Potential energy `P(q)`.
+    pub potential_energy: Id,
+    /// `tau = M(q) qdd + C(q, qd) qd + G(q)`.
+    pub inverse_dynamics: Vec<Id>,
+    /// Tool point in the base frame.
+    pub tool_position: [Id; 3],
+    /// Tool axis (unit) in the base frame.
+    pub tool_axis: [Id; 3],
+    /// Linear Jacobian of the tool point, 3 x n.
+    pub tool_jacobian: Vec<Vec<Id>>,
+    /// Joint torques `J^T f` of the force `f` at the tool point.
+    pub tool_force_torque: Vec<Id>,
+    /// Pose of every link frame in the base frame: rotation rows and origin.
+    pub link_frames: Vec<([[Id; 3]; 3], [Id; 3])>,
+}
+
+type V3 = [Id; 3];
+type M3 = [[Id; 3]; 3];
+
+struct Builder {
+    ar: Arena,
+    simp: Simplifier,
+    mode: Parameters,
+    params: Vec<(Var, Number)>,
+}
+
+impl Builder {
+    fn s(&mut self, id: Id) -> Id {
+        self.simp.simplify(&mut self.ar, id)
+    }
+
+    fn num(&mut self, n: Number) -> Id {
+        self.ar.num(n)
+    }
+
+    /// A parameter: a constant, or a symbol with a recorded value.
+    fn param(&mut self, name: &str, value: Number) -> Id {
+        if self.mode == Parameters::Numeric || value.is_zero() {
+            return self.ar.num(value);
+        }
+        let v = self.ar.symbol(name, VarKind::Parameter);
+        if !self.params.iter().any(|(w, _)| *w == v) {
+            self.params.push((v, value));
+        }
+        self.ar.var(v)
+    }
+
+    fn add3(&mut self, a: V3, b: V3) -> V3 {
+        [0, 1, 2].map(|i| {
+            let x = self.ar.add(a[i], b[i]);
+            self.s(x)
+        })
+    }
+
+    fn sub3(&mut self, a: V3, b: V3) -> V3 {
+        [0, 1, 2].map(|i| {
+            let x = self.ar.sub(a[i], b[i]);
+            self.s(x)
+        })
+    }
+
+    fn dot(&mut self, a: V3, b: V3) -> Id {
+        let t: Vec<Id> = (0..3).map(|i| self.ar.mul(a[i], b[i])).collect();
+        let x = self.ar.sum(&t);
+        self.s(x)
+    }
+
+    fn cross(&mut self, a: V3, b: V3) -> V3 {
+        [(1, 2), (2, 0), (0, 1)].map(|(i, j)| {
+            let p = self.ar.mul(a[i], b[j]);
+            let q = self.ar.mul(a[j], b[i]);
+            let x = self.ar.sub(p, q);
+            self.s(x)
+        })
+    }
+
+    fn mat_vec(&mut self, m: &M3, v: V3) -> V3 {
+        [0, 1, 2].map(|i| self.dot(m[i], v))
+    }
+
+    fn mat_t_vec(&mut self, m: &M3, v: V3) -> V3 {
+        [0, 1, 2].map(|i| {
+            let col = [m[0][i], m[1][i], m[2][i]];
+            self.dot(col, v)
+        })
+    }
+
+    fn mat_mul(&mut self, a: &M3, b: &M3) -> M3 {
+        let mut out = *a;
+        for (i, row) in out.iter_mut().enumerate() {
+            for (j, x) in row.iter_mut().enumerate() {
+                *x = self.dot(a[i], [b[0][j], b[1][j], b[2][j]]);
+            }
+        }
+        out
+    }
+}
+
+/// Derives the dynamics and tool kinematics of `chain`.
+// Index loops over matrix entries read like the formulas they implement.
+#[allow(clippy::needless_range_loop)]
+pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
+    let n = chain.dof();
+    let mut b = Builder {
+        ar: Arena::new(),
+        simp: Simplifier::with_budget(options.budget),
+        mode: options.parameters,
+        params: Vec::new(),
+    };
+    let q: Vec<Var> = (1..=n)
+        .map(|i| b.ar.symbol(&format!("q{i}"), VarKind::Position))
+        .collect();
+    let qd: Vec<Var> = (1..=n)
+        .map(|i| b.ar.symbol(&format!("qd{i}"), VarKind::Rate))
+        .collect();
+    let qdd: Vec<Var> = (1..=n)
+        .map(|i| b.ar.symbol(&format!("qdd{i}"), VarKind::Rate))
+        .collect();
+    let force = ["fx", "fy", "fz"].map(|s| b.ar.symbol(s, VarKind::Rate));
+
+    let zero = b.ar.int(0);
+    let one = b.ar.int(1);
+
+    // ---- kinematics: world pose of every link frame, joint axes and origins
+    let mut rot: M3 = [[one, zero, zero], [zero, one, zero], [zero, zero, one]];
+    let mut pos: V3 = [zero, zero, zero];
+    let mut axes: Vec<V3> = Vec::with_capacity(n);
+    let mut origins: Vec<V3> = Vec::with_capacity(n);
+    let mut frames: Vec<(M3, V3)> = Vec::with_capacity(n);
+    for (i, joint) in chain.joints.iter().enumerate() {
+        let k = i + 1;
+        let (ca, sa) = joint.alpha.cos_sin();
+        let (ca, sa) = (b.num(ca), b.num(sa));
+        let (ct, st, d) = match joint.kind {
+            JointKind::Revolute => {
+                let qv = b.ar.var(q[i]);
+                let (cq, sq) = (b.ar.cos(qv), b.ar.sin(qv));
+                let (c0, s0) = joint.theta.cos_sin();
+                // cos(q + t0) = cq c0 - sq s0, sin(q + t0) = sq c0 + cq s0
+                let ct = b.ar.linear_combination(&[(cq, c0), (sq, s0.neg())]);
+                let st = b.ar.linear_combination(&[(sq, c0), (cq, s0)]);
+                let d = b.param(&format!("d{k}"), joint.d);
+                (ct, st, d)
+            }
+            JointKind::Prismatic => {
+                let (c0, s0) = joint.theta.cos_sin();
+                let qv = b.ar.var(q[i]);
+                let off = b.param(&format!("d{k}"), joint.d);
+                let d = b.ar.add(qv, off);
+                (b.num(c0), b.num(s0), d)
+            }
+        };
+        let a = b.param(&format!("a{k}"), joint.a);
+        let (local_r, local_p): (M3, V3) = match chain.convention {
+            Convention::Standard => {
+                let m = |ar: &mut Arena, x: Id, y: Id| ar.mul(x, y);
+                let st_ca = m(&mut b.ar, st, ca);
+                let st_sa = m(&mut b.ar, st, sa);
+                let ct_ca = m(&mut b.ar, ct, ca);
+                let ct_sa = m(&mut b.ar, ct, sa);
+                let n_st_ca = b.ar.neg(st_ca);
+                let n_ct_sa = b.ar.neg(ct_sa);
+                let act = m(&mut b.ar, a, ct);
+                let ast = m(&mut b.ar, a, st);
+                (
+                    [[ct, n_st_ca, st_sa], [st, ct_ca, n_ct_sa], [zero, sa, ca]],
+                    [act, ast, d],
+                )
+            }
+            Convention::Modified => {
+                let m = |ar: &mut Arena, x: Id, y: Id| ar.mul(x, y);
+                let n_st = b.ar.neg(st);
+                let ca_st = m(&mut b.ar, ca, st);
+                let ca_ct = m(&mut b.ar, ca, ct);
+                let sa_st = m(&mut b.ar, sa, st);
+                let sa_ct = m(&mut b.ar, sa, ct);
+                let n_sa = b.ar.neg(sa);
+                let sad = m(&mut b.ar, sa, d);
+                let n_sad = b.ar.neg(sad);
+                let cad = m(&mut b.ar, ca, d);
+                (
+                    [[ct, n_st, zero], [ca_st, ca_ct, n_sa], [sa_st, sa_ct, ca]],
+                    [a, n_sad, cad],
+                )
+            }
+        };
+        let local_r = local_r.map(|row| row.map(|x| b.s(x)));
+        let local_p = local_p.map(|x| b.s(x));
+        if chain.convention == Convention::Standard {
+            axes.push([rot[0][2], rot[1][2], rot[2][2]]);
+            origins.push(pos);
+        }
+        let moved = b.mat_vec(&rot, local_p);
+        pos = b.add3(pos, moved);
+        rot = b.mat_mul(&rot, &local_r);
+        if chain.convention == Convention::Modified {
+            axes.push([rot[0][2], rot[1][2], rot[2][2]]);
+            origins.push(pos);
+        }
+        frames.push((rot, pos));
+    }
+
+    // ---- centres of mass and Jacobians
+    let revolute: Vec<bool> = chain
+        .joints
+        .iter()
+        .map(|j| j.kind == JointKind::Revolute)
+        .collect();
+    let mut com_world: Vec<V3> = Vec::with_capacity(n);
+    let mut mass_matrix = vec![vec![zero; n]; n];
+    for (i, link) in chain.links.iter().enumerate() {
+        let k = i + 1;
+        let (r_i, p_i) = frames[i];
+        let r = [
+            b.param(&format!("rx{k}"), link.com[0]),
+            b.param(&format!("ry{k}"), link.com[1]),
+            b.param(&format!("rz{k}"), link.com[2]),
+        ];
+        let off = b.mat_vec(&r_i, r);
+        let pc = b.add3(p_i, off);
+        com_world.push(pc);
+        let mass = b.param(&format!("m{k}"), link.mass);
+        let names = [
+            ["Ixx", "Ixy", "Ixz"],
+            ["Ixy", "Iyy", "Iyz"],
+            ["Ixz", "Iyz", "Izz"],
+        ];
+        let mut inertia: M3 = [[zero; 3]; 3];
+        for rr in 0..3 {
+            for cc in 0..3 {
+                inertia[rr][cc] = b.param(&format!("{}{k}", names[rr][cc]), link.inertia[rr][cc]);
+            }
+        }
+        // Jv columns (world) and Jw columns in the link frame, for joints 0..=i
+        let mut jv: Vec<V3> = Vec::with_capacity(i + 1);
+        let mut jw: Vec<V3> = Vec::with_capacity(i + 1);
+        for j in 0..=i {
+            if revolute[j] {
+                let lever = b.sub3(pc, origins[j]);
+                jv.push(b.cross(axes[j], lever));
+                jw.push(b.mat_t_vec(&r_i, axes[j]));
+            } else {
+                jv.push(axes[j]);
+                jw.push([zero; 3]);
+            }
+        }
+        let iw: Vec<V3> = jw.iter().map(|&w| b.mat_vec(&inertia, w)).collect();
+        for r0 in 0..=i {
+            for c0 in r0..=i {
+                let lin = b.dot(jv[r0], jv[c0]);
+                let lin = b.ar.mul(mass, lin);
+                let rot_part = b.dot(jw[r0], iw[c0]);
+                let x = b.ar.sum(&[mass_matrix[r0][c0], lin, rot_part]);
+                mass_matrix[r0][c0] = x;
+            }
+        }
+    }
+    for r0 in 0..n {
+        for c0 in r0..n {
+            let x = b.s(mass_matrix[r0][c0]);
+            mass_matrix[r0][c0] = x;
+            mass_matrix[c0][r0] = x;
+        }
+    }
+
+    // ---- Coriolis matrix from the Christoffel symbols
+    // dm[k][i][j] = d M_ij / d q_k
+    let mut dm = vec![vec![vec![zero; n]; n]; n];
+    for (k, &qk) in q.iter().enumerate() {
+        for r0 in 0..n {
+            for c0 in r0..n {
+                let d = b.ar.diff(mass_matrix[r0][c0], qk);
+                let d = b.s(d);
+                dm[k][r0][c0] = d;
+                dm[k][c0][r0] = d;
+            }
+        }
+    }
+    let half = Number::ratio(1, 2);
+    let mut coriolis_matrix = vec![vec![zero; n]; n];
+    for k in 0..n {
+        for j in 0..n {
+            let mut parts = Vec::with_capacity(3 * n);
+            for (i, &qdi) in qd.iter().enumerate() {
+                let v = b.ar.var(qdi);
+                let g1 = b.ar.mul(dm[i][k][j], v);
+                let g2 = b.ar.mul(dm[j][k][i], v);
+                let g3 = b.ar.mul(dm[k][i][j], v);
+                parts.push((g1, half));
+                parts.push((g2, half));
+                parts.push((g3, half.neg()));
+            }
+            let x = b.ar.linear_combination(&parts);
+            coriolis_matrix[k][j] = b.s(x);
+        }
+    }
+    let qd_ids: Vec<Id> = qd.iter().map(|&v| b.ar.var(v)).collect();
+    let qdd_ids: Vec<Id> = qdd.iter().map(|&v| b.ar.var(v)).collect();
+    let coriolis_torque: Vec<Id> = (0..n)
+        .map(|k| {
+            let t: Vec<Id> = (0..n)
+                .map(|j| b.ar.mul(coriolis_matrix[k][j], qd_ids[j]))
+                .collect();
+            let x = b.ar.sum(&t);
+            b.s(x)
+        })
+        .collect();
+
+    // ---- gravity
+    let gravity_vec: V3 = gravity_parameters(&mut b, chain);
+    let mut pe_terms = Vec::with_capacity(n);
+    for (i, link) in chain.links.iter().enumerate() {
+        let mass = b.param(&format!("m{}", i + 1), link.mass);
+        let h = b.dot(gravity_vec, com_world[i]);
+        let t = b.ar.mul(mass, h);
+        pe_terms.push((t, Number::MINUS_ONE));
+    }
+    let pe = b.ar.linear_combination(&pe_terms);
+    let potential_energy = b.s(pe);
+    let gravity: Vec<Id> = q
+        .iter()
+        .map(|&qk| {
+            let d = b.ar.diff(potential_energy, qk);
+            b.s(d)
+        })
+        .collect();
+
+    // ---- inverse dynamics
+    let inverse_dynamics: Vec<Id> = (0..n)
+        .map(|k| {
+            let mut t: Vec<Id> = (0..n)
+                .map(|j| b.ar.mul(mass_matrix[k][j], qdd_ids[j]))
+                .collect();
+            t.push(coriolis_torque[k]);
+            t.push(gravity[k]);
+            let x = b.ar.sum(&t);
+            b.s(x)
+        })
+        .collect();
+
+    // ---- tool
+    let tool = &chain.tool;
+    let tl = tool.link.min(n.saturating_sub(1));
+    let (r_t, p_t) = frames[tl];
+    let point = tool.point.map(|x| b.num(x));
+    let axis = tool.axis.map(|x| b.num(x));
+    let off = b.mat_vec(&r_t, point);
+    let tool_position = b.add3(p_t, off);
+    let tool_axis = b.mat_vec(&r_t, axis);
+    let mut tool_jacobian = vec![vec![zero; n]; 3];
+    for j in 0..=tl {
+        let col = if revolute[j] {
+            let lever = b.sub3(tool_position, origins[j]);
+            b.cross(axes[j], lever)
+        } else {
+            axes[j]
+        };
+        for (row, x) in tool_jacobian.iter_mut().zip(col) {
+            row[j] = x;
+        }
+    }
+    let f_ids = force.map(|v| b.ar.var(v));
+    let tool_force_torque: Vec<Id> = (0..n)
+        .map(|j| {
+            let col = [
+                tool_jacobian[0][j],
+                tool_jacobian[1][j],
+                tool_jacobian[2][j],
+            ];
+            b.dot(col, f_ids)
+        })
+        .collect();
+
+    Derivation {
+        symbols: Symbols {
+            q,
+            qd,
+            qdd,
+            force,
+            parameters: b.params,
+        },
+        arena: b.ar,
+        dof: n,
+        mass_matrix,
+        coriolis_matrix,
+        coriolis_torque,
+        gravity,
+        potential_energy,
+        inverse_dynamics,
+        tool_position,
+        tool_axis,
+        tool_jacobian,
+        tool_force_torque,
+        link_frames: frames,
+    }
+}
+
+/// Gravity as expressions: with symbolic parameters, a single nonzero component becomes
+/// `+-g`.
+fn gravity_parameters(b: &mut Builder, chain: &Chain) -> V3 {
+    let nonzero: Vec<usize> = (0..3).filter(|&i| !chain.gravity[i].is_zero()).collect();
+    if b.mode == Parameters::Symbolic && nonzero.len() == 1 {
+        let i = nonzero[0];
+        let gval = chain.gravity[i];
+        let g = b.param("g", gval.abs());
+        let mut out = [b.ar.int(0); 3];
+        out[i] = if gval.is_negative() { b.ar.neg(g) } else { g };
+        return out;
+    }
+    let names = ["gx", "gy", "gz"];
+    [0, 1, 2].map(|i| b.param(names[i], chain.gravity[i]))
+}
+
+impl Derivation {
+    /// Evaluates expressions at a state: `q`, `qd`, `qdd`, force `f`; symbolic parameters
+    /// take their recorded values.
+    pub fn evaluate(
+        &self,
+        roots: &[Id],
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        f: &[f64; 3],
+    ) -> Vec<f64> {
+        let s = &self.symbols;
+        let value = |v: Var| -> f64 {
+            if let Some(i) = s.q.iter().position(|&w| w == v) {
+                return q.get(i).copied().unwrap_or(0.0);
+            }
+            if let Some(i) = s.qd.iter().position(|&w| w == v) {
+                return qd.get(i).copied().unwrap_or(0.0);
+            }
+            if let Some(i) = s.qdd.iter().position(|&w| w == v) {
+                return qdd.get(i).copied().unwrap_or(0.0);
+            }
+            if let Some(i) = s.force.iter().position(|&w| w == v) {
+                return f[i];
+            }
+            s.parameters
+                .iter()
+                .find(|(w, _)| *w == v)
+                .map_or(0.0, |(_, x)| x.to_f64())
+        };
+        self.arena.eval(roots, &value)
+    }
+}
