@@ -1,0 +1,165 @@
+//! Forward kinematics by literal products of the elementary 4x4 transforms, and the tool.
+
+use crate::model::{RefJoint, RefModel};
+use fcm_symbolic::chain::{Convention, JointKind};
+use nalgebra::{DMatrix, Matrix3, Matrix4, Vector3};
+
+fn rot_z(c: f64, s: f64) -> Matrix4<f64> {
+    let mut t = Matrix4::identity();
+    t[(0, 0)] = c;
+    t[(0, 1)] = -s;
+    t[(1, 0)] = s;
+    t[(1, 1)] = c;
+    t
+}
+
+fn rot_x(c: f64, s: f64) -> Matrix4<f64> {
+    let mut t = Matrix4::identity();
+    t[(1, 1)] = c;
+    t[(1, 2)] = -s;
+    t[(2, 1)] = s;
+    t[(2, 2)] = c;
+    t
+}
+
+fn trans_z(d: f64) -> Matrix4<f64> {
+    let mut t = Matrix4::identity();
+    t[(2, 3)] = d;
+    t
+}
+
+fn trans_x(a: f64) -> Matrix4<f64> {
+    let mut t = Matrix4::identity();
+    t[(0, 3)] = a;
+    t
+}
+
+/// `(cos theta, sin theta, d)` of a joint at position `q`.
+pub(crate) fn joint_variables(j: &RefJoint, q: f64) -> (f64, f64, f64) {
+    match j.kind {
+        JointKind::Revolute => {
+            let (s, c) = q.sin_cos();
+            // cos(q + theta0), sin(q + theta0), exact for offsets of 90 degrees
+            (
+                c * j.cos_theta - s * j.sin_theta,
+                s * j.cos_theta + c * j.sin_theta,
+                j.d,
+            )
+        }
+        JointKind::Prismatic => (j.cos_theta, j.sin_theta, q + j.d),
+    }
+}
+
+/// The transform of frame `i` in frame `i-1` for joint `j` at position `q`.
+pub(crate) fn joint_transform(convention: Convention, j: &RefJoint, q: f64) -> Matrix4<f64> {
+    let (ct, st, d) = joint_variables(j, q);
+    match convention {
+        Convention::Standard => {
+            rot_z(ct, st) * trans_z(d) * trans_x(j.a) * rot_x(j.cos_alpha, j.sin_alpha)
+        }
+        Convention::Modified => {
+            rot_x(j.cos_alpha, j.sin_alpha) * trans_x(j.a) * rot_z(ct, st) * trans_z(d)
+        }
+    }
+}
+
+/// Rotation block of a homogeneous transform.
+pub(crate) fn rotation(t: &Matrix4<f64>) -> Matrix3<f64> {
+    t.fixed_view::<3, 3>(0, 0).into_owned()
+}
+
+/// Translation block of a homogeneous transform.
+pub(crate) fn translation(t: &Matrix4<f64>) -> Vector3<f64> {
+    t.fixed_view::<3, 1>(0, 3).into_owned()
+}
+
+/// The pose (homogeneous transform) of each link's frame in the base frame: element `i` is
+/// frame `i + 1` of the D-H table, the frame of link `i`.
+///
+/// # Panics
+/// If `q.len() != m.dof()`.
+pub fn forward_kinematics(m: &RefModel, q: &[f64]) -> Vec<Matrix4<f64>> {
+    m.check("q", q);
+    let mut t = Matrix4::identity();
+    m.joints
+        .iter()
+        .zip(q)
+        .map(|(j, &qi)| {
+            t *= joint_transform(m.convention, j, qi);
+            t
+        })
+        .collect()
+}
+
+/// For each joint, its axis direction and a point on it, in the base frame, given the frames
+/// from [`forward_kinematics`].
+pub(crate) fn joint_axes(
+    m: &RefModel,
+    frames: &[Matrix4<f64>],
+) -> Vec<(Vector3<f64>, Vector3<f64>)> {
+    (0..m.dof())
+        .map(|i| {
+            let t = match m.convention {
+                // about z_{i-1}: the frame before the joint's transform
+                Convention::Standard if i == 0 => Matrix4::identity(),
+                Convention::Standard => frames[i - 1],
+                // about z_i: the frame after it
+                Convention::Modified => frames[i],
+            };
+            (rotation(&t).column(2).into_owned(), translation(&t))
+        })
+        .collect()
+}
+
+/// The tool point in the base frame.
+///
+/// # Panics
+/// If `q.len() != m.dof()`.
+pub fn tool_position(m: &RefModel, q: &[f64]) -> Vector3<f64> {
+    let t = forward_kinematics(m, q)[m.tool.link];
+    rotation(&t) * m.tool.point + translation(&t)
+}
+
+/// The tool axis in the base frame.
+///
+/// # Panics
+/// If `q.len() != m.dof()`.
+pub fn tool_axis(m: &RefModel, q: &[f64]) -> Vector3<f64> {
+    let t = forward_kinematics(m, q)[m.tool.link];
+    rotation(&t) * m.tool.axis
+}
+
+/// The `3 x n` linear Jacobian of the tool point: `d tool_position / dq`.
+///
+/// # Panics
+/// If `q.len() != m.dof()`.
+pub fn tool_jacobian(m: &RefModel, q: &[f64]) -> DMatrix<f64> {
+    let frames = forward_kinematics(m, q);
+    let t = frames[m.tool.link];
+    let p = rotation(&t) * m.tool.point + translation(&t);
+    let mut jac = DMatrix::zeros(3, m.dof());
+    for (i, (z, o)) in joint_axes(m, &frames)
+        .into_iter()
+        .enumerate()
+        .take(m.tool.link + 1)
+    {
+        let col = match m.joints[i].kind {
+            JointKind::Revolute => z.cross(&(p - o)),
+            JointKind::Prismatic => z,
+        };
+        jac.set_column(i, &col);
+    }
+    jac
+}
+
+/// The potential energy `P = -sum_i m_i g . p_ci` (zero at the base origin), J.
+///
+/// # Panics
+/// If `q.len() != m.dof()`.
+pub fn potential_energy(m: &RefModel, q: &[f64]) -> f64 {
+    forward_kinematics(m, q)
+        .iter()
+        .zip(&m.links)
+        .map(|(t, l)| -l.mass * m.gravity.dot(&(rotation(t) * l.com + translation(t))))
+        .sum()
+}

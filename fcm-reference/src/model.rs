@@ -1,0 +1,145 @@
+//! [`RefModel`]: an `f64` copy of a [`Chain`], converted once up front.
+
+use fcm_symbolic::chain::{Angle, Chain, Convention, JointKind};
+use fcm_symbolic::number::Number;
+use nalgebra::{Matrix3, Vector3};
+
+/// One D-H row in `f64`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RefJoint {
+    /// Revolute or prismatic.
+    pub kind: JointKind,
+    /// Link length `a` (`a_{i-1}` for modified D-H), m.
+    pub a: f64,
+    /// `cos(alpha)` (exact 0 or ±1 for multiples of 90 degrees given in degrees).
+    pub cos_alpha: f64,
+    /// `sin(alpha)`.
+    pub sin_alpha: f64,
+    /// Offset `d`, m; for a prismatic joint the constant added to `q`.
+    pub d: f64,
+    /// `cos` of the stored `theta`; for a revolute joint the offset added to `q`.
+    pub cos_theta: f64,
+    /// `sin` of the stored `theta`.
+    pub sin_theta: f64,
+}
+
+/// The inertial data of one link in `f64`, in the link's own frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RefLink {
+    /// Mass, kg.
+    pub mass: f64,
+    /// Centre of mass in the link frame, m.
+    pub com: Vector3<f64>,
+    /// Inertia about the centre of mass, axes of the link frame, kg m^2.
+    pub inertia: Matrix3<f64>,
+}
+
+/// The tool in `f64`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RefTool {
+    /// Index (0-based) of the link carrying the tool.
+    pub link: usize,
+    /// The tool point in that link's frame, m.
+    pub point: Vector3<f64>,
+    /// The tool axis in that link's frame.
+    pub axis: Vector3<f64>,
+}
+
+/// An `f64` copy of a [`Chain`]: the constant model that every algorithm of this crate reads.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RefModel {
+    /// D-H convention of `joints`.
+    pub convention: Convention,
+    /// Joints from base to tip.
+    pub joints: Vec<RefJoint>,
+    /// `links[i]` is moved by `joints[i]`.
+    pub links: Vec<RefLink>,
+    /// Gravitational acceleration in the base frame, m/s^2.
+    pub gravity: Vector3<f64>,
+    /// The tool.
+    pub tool: RefTool,
+}
+
+fn cos_sin(angle: &Angle) -> (f64, f64) {
+    let (c, s) = angle.cos_sin();
+    (c.to_f64(), s.to_f64())
+}
+
+fn vector(v: &[Number; 3]) -> Vector3<f64> {
+    Vector3::new(v[0].to_f64(), v[1].to_f64(), v[2].to_f64())
+}
+
+impl RefModel {
+    /// Converts every parameter of `chain` to `f64`.
+    ///
+    /// # Panics
+    /// If the chain has a different number of joints and links, or the tool's link does not
+    /// exist.
+    pub fn new(chain: &Chain) -> RefModel {
+        assert_eq!(
+            chain.joints.len(),
+            chain.links.len(),
+            "chain {:?}: one link per joint",
+            chain.name
+        );
+        assert!(
+            chain.tool.link < chain.links.len(),
+            "chain {:?}: tool on link {} of {}",
+            chain.name,
+            chain.tool.link,
+            chain.links.len()
+        );
+        let joints = chain
+            .joints
+            .iter()
+            .map(|j| {
+                let (cos_alpha, sin_alpha) = cos_sin(&j.alpha);
+                let (cos_theta, sin_theta) = cos_sin(&j.theta);
+                RefJoint {
+                    kind: j.kind,
+                    a: j.a.to_f64(),
+                    cos_alpha,
+                    sin_alpha,
+                    d: j.d.to_f64(),
+                    cos_theta,
+                    sin_theta,
+                }
+            })
+            .collect();
+        let links = chain
+            .links
+            .iter()
+            .map(|l| RefLink {
+                mass: l.mass.to_f64(),
+                com: vector(&l.com),
+                inertia: Matrix3::from_fn(|r, c| l.inertia[r][c].to_f64()),
+            })
+            .collect();
+        RefModel {
+            convention: chain.convention,
+            joints,
+            links,
+            gravity: vector(&chain.gravity),
+            tool: RefTool {
+                link: chain.tool.link,
+                point: vector(&chain.tool.point),
+                axis: vector(&chain.tool.axis),
+            },
+        }
+    }
+
+    /// Number of joints.
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+
+    pub(crate) fn check(&self, what: &str, v: &[f64]) {
+        assert_eq!(
+            v.len(),
+            self.dof(),
+            "{what} has {} entries, the model {} joints",
+            v.len(),
+            self.dof()
+        );
+    }
+}
