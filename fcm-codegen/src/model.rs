@@ -1,0 +1,1094 @@
+//! The model file loader: a TOML robot description (see `docs/model.md`) becomes a
+//! [`Chain`] plus the optional water jet and controller gains.
+//!
+//! Every quantity carries its unit (`"275.56 mm"`) and stays an exact rational when it was
+//! typed as a decimal. Every problem is reported as a [`ModelError`] naming the file, line,
+//! column and field path (`links[1].inertia.ixx`), and showing the offending line:
+//!
+//! ```
+//! use fcm_codegen::model::parse_model;
+//!
+//! let text = r#"
+//! [model]
+//! name = "x"
+//! convention = "standard"
+//! gravity = ["0 m/s^2", "0 m/s^2", "-9.81 m/s^2"]
+//!
+//! [[joints]]
+//! type = "revolute"
+//! a = "100 kg"
+//! "#;
+//! let err = parse_model(text, "x.toml").unwrap_err();
+//! assert_eq!((err.line, err.field.as_str()), (9, "joints[0].a"));
+//! assert!(err.to_string().starts_with("x.toml:9:5: error in `joints[0].a`: expected length"));
+//! assert!(err.message.contains("expected length (m), got mass (kg)"));
+//! ```
+//!
+//! The loader walks `toml::de::DeTable` (which keeps the byte span of every key and value)
+//! instead of deriving `serde::Deserialize`, so that unit, range and consistency errors are
+//! located as precisely as syntax errors are.
+
+// A `ModelError` is large (it carries its own copy of the source line) but is built once, on
+// the cold path that ends loading; a plain struct in `Result` keeps the API simple.
+#![allow(clippy::result_large_err)]
+
+use core::fmt;
+use std::ops::Range;
+use std::path::Path;
+
+use fcm_symbolic::chain::{Angle, Chain, Convention, Joint, JointKind, Link, Tool};
+use fcm_symbolic::number::Number;
+use toml::de::{DeTable, DeValue};
+use toml::Spanned;
+
+use crate::units::{self, Dimension, Quantity, UnitError};
+
+/// The longest chain a model may describe. The derivation is symbolic and its cost grows
+/// quickly with the number of joints; 32 is far beyond any practical serial arm and keeps a
+/// mistyped file from exhausting memory.
+pub const MAX_JOINTS: usize = 32;
+
+/// Distance of a centre of mass from its link frame origin beyond which the loader warns
+/// (probably a unit mistake such as `m` for `mm`), in metres.
+pub const COM_WARNING_DISTANCE: f64 = 10.0;
+
+/// Relative tolerance of the inertia checks (positive semi-definiteness and the triangle
+/// inequalities), relative to the largest moment of the tensor.
+pub const INERTIA_TOLERANCE: f64 = 1e-12;
+
+/// Tolerance on `|axis| = 1` for the tool axis.
+pub const AXIS_TOLERANCE: f64 = 1e-9;
+
+/// A loaded model file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Model {
+    /// The kinematic and inertial description.
+    pub chain: Chain,
+    /// The water jet at the tool, if the file has a `[jet]` table.
+    pub jet: Option<Jet>,
+    /// Controller gains, if the file has a `[control]` table.
+    pub control: Option<Control>,
+    /// The file name as given to the loader, for messages.
+    pub source_name: String,
+    /// Suspicious but accepted content.
+    pub warnings: Vec<ModelWarning>,
+}
+
+/// The water jet leaving the nozzle (paper, Section 4.1).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Jet {
+    /// Water density, kg/m^3.
+    pub density: Number,
+    /// Nozzle (outlet) diameter, m.
+    pub nozzle_diameter: Number,
+    /// Exit velocity of the water, m/s.
+    pub exit_velocity: Number,
+}
+
+impl Jet {
+    /// Magnitude of the reaction force on the nozzle, `rho * (pi D^2 / 4) * v^2` in N
+    /// (paper, Eq. (6)); it acts against the jet axis. 754.3 N for the paper's cannon.
+    pub fn reaction_force(&self) -> f64 {
+        let d = self.nozzle_diameter.to_f64();
+        let v = self.exit_velocity.to_f64();
+        self.density.to_f64() * core::f64::consts::PI * d * d / 4.0 * v * v
+    }
+}
+
+/// Controller gains, one entry per joint.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Control {
+    /// Gains of the PD controller, `tau = Kp e + Kd de` (paper, Eq. (11)).
+    pub pd: Option<PdGains>,
+    /// Gains of the sliding-mode controller (paper, Eqs. (12)-(16)).
+    pub smc: Option<SmcGains>,
+}
+
+/// PD gains per joint.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PdGains {
+    /// Proportional gains.
+    pub kp: Vec<f64>,
+    /// Derivative gains.
+    pub kd: Vec<f64>,
+}
+
+/// Sliding-mode gains per joint.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SmcGains {
+    /// Sliding-surface slopes `lambda > 0`.
+    pub lambda: Vec<f64>,
+    /// Switching gains `K >= 0`.
+    pub k: Vec<f64>,
+    /// Boundary-layer thicknesses `phi > 0`.
+    pub phi: Vec<f64>,
+}
+
+/// A located problem in a model file.
+///
+/// `line` and `column` are 1-based (0 when there is no location, e.g. the file could not be
+/// read); `span` is the byte range of the offending key or value in the source.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ModelError {
+    /// The file name as given.
+    pub file: String,
+    /// 1-based line (0 if unknown).
+    pub line: usize,
+    /// 1-based column, in characters (0 if unknown).
+    pub column: usize,
+    /// Byte range in the source.
+    pub span: Option<Range<usize>>,
+    /// Path of the field, e.g. `links[1].inertia.ixx` (0-based indices), or `""`.
+    pub field: String,
+    /// What is wrong.
+    pub message: String,
+    /// The text of the offending source line.
+    pub source_text: Option<String>,
+}
+
+/// A located warning: the model was accepted, but something looks wrong.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ModelWarning {
+    /// The file name as given.
+    pub file: String,
+    /// 1-based line.
+    pub line: usize,
+    /// 1-based column, in characters.
+    pub column: usize,
+    /// Byte range in the source.
+    pub span: Option<Range<usize>>,
+    /// Path of the field.
+    pub field: String,
+    /// What looks wrong.
+    pub message: String,
+    /// The text of the offending source line.
+    pub source_text: Option<String>,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn write_diagnostic(
+    f: &mut fmt::Formatter<'_>,
+    severity: &str,
+    file: &str,
+    line: usize,
+    column: usize,
+    span: &Option<Range<usize>>,
+    field: &str,
+    message: &str,
+    source_text: &Option<String>,
+) -> fmt::Result {
+    if line == 0 {
+        write!(f, "{file}: {severity}")?;
+    } else {
+        write!(f, "{file}:{line}:{column}: {severity}")?;
+    }
+    if field.is_empty() {
+        write!(f, ": {message}")?;
+    } else {
+        write!(f, " in `{field}`: {message}")?;
+    }
+    if let (Some(text), true) = (source_text, line > 0) {
+        let gutter = line.to_string();
+        let pad = " ".repeat(gutter.len());
+        // The caret covers the span, in characters, up to the end of the line.
+        let span_bytes = span
+            .as_ref()
+            .map(|s| s.end.saturating_sub(s.start))
+            .unwrap_or(1);
+        let mut width = 0usize;
+        let mut bytes = 0usize;
+        for c in text.chars().skip(column.saturating_sub(1)) {
+            if bytes >= span_bytes {
+                break;
+            }
+            bytes += c.len_utf8();
+            width += 1;
+        }
+        let width = width.max(1);
+        let indent: String = text
+            .chars()
+            .take(column.saturating_sub(1))
+            .map(|c| if c == '\t' { '\t' } else { ' ' })
+            .collect();
+        write!(
+            f,
+            "\n{pad} |\n{gutter} | {text}\n{pad} | {indent}{}",
+            "^".repeat(width)
+        )?;
+    }
+    Ok(())
+}
+
+impl fmt::Display for ModelError {
+    /// `{file}:{line}:{column}: error in `{field}`: {message}`, then the source line and a
+    /// caret line under the offending key or value.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write_diagnostic(
+            f,
+            "error",
+            &self.file,
+            self.line,
+            self.column,
+            &self.span,
+            &self.field,
+            &self.message,
+            &self.source_text,
+        )
+    }
+}
+
+impl std::error::Error for ModelError {}
+
+impl fmt::Display for ModelWarning {
+    /// Like [`ModelError`]'s, with `warning` for `error`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write_diagnostic(
+            f,
+            "warning",
+            &self.file,
+            self.line,
+            self.column,
+            &self.span,
+            &self.field,
+            &self.message,
+            &self.source_text,
+        )
+    }
+}
+
+/// Reads and parses a model file. The path as displayed becomes [`Model::source_name`].
+pub fn load_model(path: &Path) -> std::result::Result<Model, ModelError> {
+    let name = path.display().to_string();
+    match std::fs::read_to_string(path) {
+        Ok(text) => parse_model(&text, &name),
+        Err(e) => Err(ModelError {
+            file: name,
+            line: 0,
+            column: 0,
+            span: None,
+            field: String::new(),
+            message: format!("cannot read the model file: {e}"),
+            source_text: None,
+        }),
+    }
+}
+
+/// Parses the text of a model file; `source_name` is used in messages.
+pub fn parse_model(text: &str, source_name: &str) -> std::result::Result<Model, ModelError> {
+    let mut loader = Loader {
+        src: text,
+        file: source_name,
+        warnings: Vec::new(),
+    };
+    let root = match DeTable::parse(text) {
+        Ok(root) => root,
+        Err(e) => {
+            let span = e.span().unwrap_or(0..0);
+            let message = e.message().trim().to_string();
+            return Err(loader.error(span, "", format!("TOML syntax error: {message}")));
+        }
+    };
+    let root = Tbl {
+        map: root.get_ref(),
+        span: 0..0,
+        path: String::new(),
+    };
+    let (chain, jet, control) = loader.model(&root)?;
+    Ok(Model {
+        chain,
+        jet,
+        control,
+        source_name: source_name.to_string(),
+        warnings: loader.warnings,
+    })
+}
+
+type Value<'i> = Spanned<DeValue<'i>>;
+type Result<T> = std::result::Result<T, ModelError>;
+
+/// A table being read, with its location and field path.
+struct Tbl<'a, 'i> {
+    map: &'a DeTable<'i>,
+    span: Range<usize>,
+    path: String,
+}
+
+fn join(parent: &str, key: &str) -> String {
+    if parent.is_empty() {
+        key.to_string()
+    } else {
+        format!("{parent}.{key}")
+    }
+}
+
+fn type_name(v: &DeValue<'_>) -> &'static str {
+    match v {
+        DeValue::String(_) => "a string",
+        DeValue::Integer(_) => "an integer",
+        DeValue::Float(_) => "a float",
+        DeValue::Boolean(_) => "a boolean",
+        DeValue::Datetime(_) => "a datetime",
+        DeValue::Array(_) => "an array",
+        DeValue::Table(_) => "a table",
+    }
+}
+
+/// An example quantity for a dimension, for "missing unit" messages.
+fn example(dim: Dimension) -> &'static str {
+    match dim {
+        d if d == Dimension::LENGTH => "\"100 mm\"",
+        d if d == Dimension::MASS => "\"7.55 kg\"",
+        d if d == Dimension::ANGLE => "\"90 deg\"",
+        d if d == Dimension::ACCELERATION => "\"-9.81 m/s^2\"",
+        d if d == Dimension::MOMENT_OF_INERTIA => "\"0.05 kg m^2\"",
+        d if d == Dimension::DENSITY => "\"1000 kg/m^3\"",
+        d if d == Dimension::VELOCITY => "\"14 m/s\"",
+        _ => "\"100 mm\"",
+    }
+}
+
+/// 1-based line and column (in characters) of a byte offset, and the text of that line.
+fn locate(src: &str, offset: usize) -> (usize, usize, String) {
+    let mut offset = offset.min(src.len());
+    while offset > 0 && !src.is_char_boundary(offset) {
+        offset -= 1;
+    }
+    let before = src.get(..offset).unwrap_or("");
+    let line = before.matches('\n').count() + 1;
+    let line_start = before.rfind('\n').map(|i| i + 1).unwrap_or(0);
+    let column = src.get(line_start..offset).unwrap_or("").chars().count() + 1;
+    let line_text = src
+        .get(line_start..)
+        .unwrap_or("")
+        .split('\n')
+        .next()
+        .unwrap_or("")
+        .trim_end_matches('\r')
+        .to_string();
+    (line, column, line_text)
+}
+
+struct Loader<'s> {
+    src: &'s str,
+    file: &'s str,
+    warnings: Vec<ModelWarning>,
+}
+
+impl Loader<'_> {
+    fn error(&self, span: Range<usize>, field: &str, message: impl Into<String>) -> ModelError {
+        let (line, column, text) = locate(self.src, span.start);
+        ModelError {
+            file: self.file.to_string(),
+            line,
+            column,
+            span: Some(span),
+            field: field.to_string(),
+            message: message.into(),
+            source_text: Some(text),
+        }
+    }
+
+    fn warn(&mut self, span: Range<usize>, field: &str, message: impl Into<String>) {
+        let (line, column, text) = locate(self.src, span.start);
+        self.warnings.push(ModelWarning {
+            file: self.file.to_string(),
+            line,
+            column,
+            span: Some(span),
+            field: field.to_string(),
+            message: message.into(),
+            source_text: Some(text),
+        });
+    }
+
+    // ---- structure -------------------------------------------------------------------
+
+    fn table<'a, 'i>(&self, v: &'a Value<'i>, path: String) -> Result<Tbl<'a, 'i>> {
+        match v.get_ref() {
+            DeValue::Table(map) => Ok(Tbl {
+                map,
+                span: v.span(),
+                path,
+            }),
+            other => Err(self.error(
+                v.span(),
+                &path,
+                format!("expected a table, found {}", type_name(other)),
+            )),
+        }
+    }
+
+    /// Rejects keys not in `allowed`, reporting the first one in source order.
+    fn check_keys(&self, t: &Tbl<'_, '_>, allowed: &[&str]) -> Result<()> {
+        let unknown = t
+            .map
+            .iter()
+            .filter(|(k, _)| !allowed.contains(&k.get_ref().as_ref()))
+            .min_by_key(|(k, _)| k.span().start);
+        if let Some((k, _)) = unknown {
+            let name: &str = k.get_ref().as_ref();
+            let where_ = if t.path.is_empty() {
+                "at the top level".to_string()
+            } else {
+                format!("in `{}`", t.path)
+            };
+            let expected: Vec<String> = allowed.iter().map(|a| format!("`{a}`")).collect();
+            return Err(self.error(
+                k.span(),
+                &join(&t.path, name),
+                format!(
+                    "unknown field `{name}` {where_}; expected one of {}",
+                    expected.join(", ")
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    fn optional<'a, 'i>(&self, t: &Tbl<'a, 'i>, key: &str) -> Option<(&'a Value<'i>, String)> {
+        t.map.get(key).map(|v| (v, join(&t.path, key)))
+    }
+
+    fn required<'a, 'i>(&self, t: &Tbl<'a, 'i>, key: &str) -> Result<(&'a Value<'i>, String)> {
+        self.optional(t, key).ok_or_else(|| {
+            let table = if t.path.is_empty() {
+                "the top level of the file".to_string()
+            } else {
+                format!("`{}`", t.path)
+            };
+            self.error(
+                t.span.clone(),
+                &t.path,
+                format!("missing field `{key}` in {table}"),
+            )
+        })
+    }
+
+    fn string<'a>(&self, v: &'a Value<'_>, field: &str) -> Result<&'a str> {
+        match v.get_ref() {
+            DeValue::String(s) => Ok(s.as_ref()),
+            other => Err(self.error(
+                v.span(),
+                field,
+                format!("expected a string, found {}", type_name(other)),
+            )),
+        }
+    }
+
+    fn array<'a, 'i>(
+        &self,
+        v: &'a Value<'i>,
+        field: &str,
+        len: Option<usize>,
+    ) -> Result<&'a [Value<'i>]> {
+        let items: &[Value<'i>] = match v.get_ref() {
+            DeValue::Array(a) => a,
+            other => {
+                return Err(self.error(
+                    v.span(),
+                    field,
+                    format!("expected an array, found {}", type_name(other)),
+                ))
+            }
+        };
+        if let Some(n) = len {
+            if items.len() != n {
+                return Err(self.error(
+                    v.span(),
+                    field,
+                    format!("expected {n} elements, found {}", items.len()),
+                ));
+            }
+        }
+        Ok(items)
+    }
+
+    fn array3<'a, 'i>(&self, v: &'a Value<'i>, field: &str) -> Result<[&'a Value<'i>; 3]> {
+        match self.array(v, field, Some(3))? {
+            [x, y, z] => Ok([x, y, z]),
+            _ => Err(self.error(v.span(), field, "expected 3 elements")),
+        }
+    }
+
+    // ---- scalars -----------------------------------------------------------------------
+
+    /// A quantity string of the given dimension.
+    fn quantity(&self, v: &Value<'_>, field: &str, dim: Dimension) -> Result<Quantity> {
+        let text = match v.get_ref() {
+            DeValue::String(s) => s.as_ref(),
+            DeValue::Integer(_) | DeValue::Float(_) => {
+                return Err(self.error(
+                    v.span(),
+                    field,
+                    format!(
+                        "missing unit: {} must be a string with a unit, e.g. {}",
+                        dim,
+                        example(dim)
+                    ),
+                ))
+            }
+            other => {
+                return Err(self.error(
+                    v.span(),
+                    field,
+                    format!(
+                        "expected {dim} as a string with a unit, e.g. {}, found {}",
+                        example(dim),
+                        type_name(other)
+                    ),
+                ))
+            }
+        };
+        let q = units::parse_quantity(text).map_err(|e| {
+            let message = match e {
+                UnitError::MissingUnit => {
+                    format!("missing unit, e.g. {} ({dim} expected)", example(dim))
+                }
+                other => other.to_string(),
+            };
+            self.error(v.span(), field, message)
+        })?;
+        if q.dimension != dim {
+            return Err(self.error(
+                v.span(),
+                field,
+                format!("expected {dim}, got {}", q.dimension),
+            ));
+        }
+        Ok(q)
+    }
+
+    /// An exact SI value of a dimension other than angle.
+    fn si(&self, v: &Value<'_>, field: &str, dim: Dimension) -> Result<Number> {
+        let q = self.quantity(v, field, dim)?;
+        // Only angles can carry degrees, and they are read by `angle`.
+        q.exact_si()
+            .or_else(|| Number::float(q.to_si_f64()))
+            .ok_or_else(|| self.error(v.span(), field, "value is not finite"))
+    }
+
+    fn angle(&self, v: &Value<'_>, field: &str) -> Result<Angle> {
+        let q = self.quantity(v, field, Dimension::ANGLE)?;
+        Ok(match q.degree_power {
+            1 => Angle::Degrees(q.value),
+            _ => Angle::Radians(q.to_si_f64()),
+        })
+    }
+
+    /// A plain TOML number (integer or float), exact from its decimal text.
+    fn plain_number(&self, v: &Value<'_>, field: &str) -> Result<Number> {
+        let parsed = match v.get_ref() {
+            DeValue::Integer(i) if i.radix() == 10 => units::parse_number(i.as_str()),
+            DeValue::Integer(i) => i128::from_str_radix(&i.as_str().replace('_', ""), i.radix())
+                .map(Number::int)
+                .map_err(|_| UnitError::MalformedNumber(i.to_string())),
+            DeValue::Float(x) => units::parse_number(x.as_str()),
+            DeValue::String(s) => {
+                return Err(self.error(
+                    v.span(),
+                    field,
+                    format!(
+                    "expected a plain number (without unit or quotes), found the string \"{s}\""
+                ),
+                ))
+            }
+            other => {
+                return Err(self.error(
+                    v.span(),
+                    field,
+                    format!("expected a number, found {}", type_name(other)),
+                ))
+            }
+        };
+        parsed.map_err(|e| self.error(v.span(), field, e.to_string()))
+    }
+
+    fn vec3(&self, v: &Value<'_>, field: &str, dim: Dimension) -> Result<[Number; 3]> {
+        let [x, y, z] = self.array3(v, field)?;
+        Ok([
+            self.si(x, &format!("{field}[0]"), dim)?,
+            self.si(y, &format!("{field}[1]"), dim)?,
+            self.si(z, &format!("{field}[2]"), dim)?,
+        ])
+    }
+
+    /// Per-joint gains: an array of `dof` plain numbers, each checked by `ok`.
+    fn gains(
+        &self,
+        t: &Tbl<'_, '_>,
+        key: &str,
+        dof: usize,
+        ok: fn(f64) -> bool,
+        rule: &str,
+    ) -> Result<Vec<f64>> {
+        let (v, field) = self.required(t, key)?;
+        let items = self.array(v, &field, None)?;
+        if items.len() != dof {
+            return Err(self.error(
+                v.span(),
+                &field,
+                format!("expected one gain per joint ({dof}), found {}", items.len()),
+            ));
+        }
+        let mut out = Vec::with_capacity(dof);
+        for (i, item) in items.iter().enumerate() {
+            let f = format!("{field}[{i}]");
+            let x = self.plain_number(item, &f)?.to_f64();
+            if !ok(x) {
+                return Err(self.error(item.span(), &f, format!("gain {x} must be {rule}")));
+            }
+            out.push(x);
+        }
+        Ok(out)
+    }
+
+    // ---- the model ---------------------------------------------------------------------
+
+    fn model(&mut self, root: &Tbl<'_, '_>) -> Result<(Chain, Option<Jet>, Option<Control>)> {
+        self.check_keys(
+            root,
+            &["model", "joints", "links", "tool", "jet", "control"],
+        )?;
+
+        let (mv, mpath) = self.required(root, "model")?;
+        let mt = self.table(mv, mpath)?;
+        self.check_keys(&mt, &["name", "convention", "gravity"])?;
+        let (v, f) = self.required(&mt, "name")?;
+        let name = self.string(v, &f)?.to_string();
+        let (v, f) = self.required(&mt, "convention")?;
+        let convention = match self.string(v, &f)? {
+            "standard" => Convention::Standard,
+            "modified" => Convention::Modified,
+            other => {
+                return Err(self.error(
+                    v.span(),
+                    &f,
+                    format!(
+                        "unknown convention \"{other}\"; expected \"standard\" or \"modified\""
+                    ),
+                ))
+            }
+        };
+        let (v, f) = self.required(&mt, "gravity")?;
+        let gravity = self.vec3(v, &f, Dimension::ACCELERATION)?;
+
+        // Joints and links.
+        let (jv, jpath) = self.required(root, "joints")?;
+        let jitems = self.array(jv, &jpath, None)?;
+        if jitems.is_empty() {
+            return Err(self.error(jv.span(), &jpath, "a model needs at least one joint"));
+        }
+        if jitems.len() > MAX_JOINTS {
+            return Err(self.error(
+                jv.span(),
+                &jpath,
+                format!(
+                    "{} joints; at most {MAX_JOINTS} are supported (MAX_JOINTS)",
+                    jitems.len()
+                ),
+            ));
+        }
+        let mut joints = Vec::with_capacity(jitems.len());
+        for (i, item) in jitems.iter().enumerate() {
+            joints.push(self.joint(item, i)?);
+        }
+        let (lv, lpath) = self.required(root, "links")?;
+        let litems = self.array(lv, &lpath, None)?;
+        if litems.len() != jitems.len() {
+            let at = litems
+                .get(jitems.len())
+                .map(|v| v.span())
+                .unwrap_or(lv.span());
+            return Err(self.error(
+                at,
+                &lpath,
+                format!(
+                    "{} joints but {} links; joint i moves link i, so there must be as many \
+                     `[[links]]` as `[[joints]]`",
+                    jitems.len(),
+                    litems.len()
+                ),
+            ));
+        }
+        let mut links = Vec::with_capacity(litems.len());
+        for (i, item) in litems.iter().enumerate() {
+            links.push(self.link(item, i)?);
+        }
+        self.unique_names(jitems, "joints", joints.iter().map(|j| j.name.as_str()))?;
+        self.unique_names(litems, "links", links.iter().map(|l| l.name.as_str()))?;
+
+        let (tv, tpath) = self.required(root, "tool")?;
+        let tool = self.tool(tv, tpath, joints.len())?;
+
+        let jet = match self.optional(root, "jet") {
+            Some((v, path)) => Some(self.jet(v, path)?),
+            None => None,
+        };
+        let control = match self.optional(root, "control") {
+            Some((v, path)) => Some(self.control(v, path, joints.len())?),
+            None => None,
+        };
+
+        let chain = Chain {
+            name,
+            convention,
+            joints,
+            links,
+            gravity,
+            tool,
+        };
+        Ok((chain, jet, control))
+    }
+
+    fn unique_names<'n>(
+        &self,
+        items: &[Value<'_>],
+        what: &str,
+        names: impl Iterator<Item = &'n str>,
+    ) -> Result<()> {
+        let names: Vec<&str> = names.collect();
+        for (i, n) in names.iter().enumerate() {
+            if let Some(j) = names.iter().take(i).position(|m| m == n) {
+                let span = items.get(i).map(|v| v.span()).unwrap_or(0..0);
+                return Err(self.error(
+                    span,
+                    &format!("{what}[{i}].name"),
+                    format!("duplicate name \"{n}\" (also used by {what}[{j}])"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn joint(&self, v: &Value<'_>, i: usize) -> Result<Joint> {
+        let t = self.table(v, format!("joints[{i}]"))?;
+        self.check_keys(&t, &["name", "type", "a", "alpha", "d", "theta", "limits"])?;
+        let name = match self.optional(&t, "name") {
+            Some((v, f)) => self.string(v, &f)?.to_string(),
+            None => format!("joint{}", i + 1),
+        };
+        let (v, f) = self.required(&t, "type")?;
+        let kind = match self.string(v, &f)? {
+            "revolute" => JointKind::Revolute,
+            "prismatic" => JointKind::Prismatic,
+            other => {
+                return Err(self.error(
+                    v.span(),
+                    &f,
+                    format!(
+                        "unknown joint type \"{other}\"; expected \"revolute\" or \"prismatic\""
+                    ),
+                ))
+            }
+        };
+        let (v, f) = self.required(&t, "a")?;
+        let a = self.si(v, &f, Dimension::LENGTH)?;
+        let (v, f) = self.required(&t, "alpha")?;
+        let alpha = self.angle(v, &f)?;
+        let (v, f) = self.required(&t, "d")?;
+        let d = self.si(v, &f, Dimension::LENGTH)?;
+        let theta = match self.optional(&t, "theta") {
+            Some((v, f)) => self.angle(v, &f)?,
+            None => Angle::ZERO,
+        };
+        let (v, f) = self.required(&t, "limits")?;
+        let [lo, hi] = match self.array(v, &f, Some(2))? {
+            [lo, hi] => [lo, hi],
+            _ => return Err(self.error(v.span(), &f, "expected [min, max]")),
+        };
+        let limit = |x: &Value<'_>, k: usize| -> Result<f64> {
+            let field = format!("{f}[{k}]");
+            Ok(match kind {
+                JointKind::Revolute => self.angle(x, &field)?.radians(),
+                JointKind::Prismatic => self.si(x, &field, Dimension::LENGTH)?.to_f64(),
+            })
+        };
+        let limits = [limit(lo, 0)?, limit(hi, 1)?];
+        if limits[0] > limits[1] {
+            return Err(self.error(
+                v.span(),
+                &f,
+                "the minimum limit is greater than the maximum; write [min, max]",
+            ));
+        }
+        Ok(Joint {
+            name,
+            kind,
+            a,
+            alpha,
+            d,
+            theta,
+            limits,
+        })
+    }
+
+    fn link(&mut self, v: &Value<'_>, i: usize) -> Result<Link> {
+        let t = self.table(v, format!("links[{i}]"))?;
+        self.check_keys(&t, &["name", "mass", "com", "inertia"])?;
+        let name = match self.optional(&t, "name") {
+            Some((v, f)) => self.string(v, &f)?.to_string(),
+            None => format!("link{}", i + 1),
+        };
+        let (mv, mf) = self.required(&t, "mass")?;
+        let mass = self.si(mv, &mf, Dimension::MASS)?;
+        if mass.is_negative() {
+            return Err(self.error(
+                mv.span(),
+                &mf,
+                format!("negative mass {} kg", mass.to_f64()),
+            ));
+        }
+        let (cv, cf) = self.required(&t, "com")?;
+        let com = self.vec3(cv, &cf, Dimension::LENGTH)?;
+        let (iv, ipath) = self.required(&t, "inertia")?;
+        let it = self.table(iv, ipath)?;
+        let keys = ["ixx", "iyy", "izz", "ixy", "ixz", "iyz"];
+        self.check_keys(&it, &keys)?;
+        let mut c = [Number::ZERO; 6];
+        let mut spans: Vec<Range<usize>> = Vec::with_capacity(6);
+        for (slot, key) in c.iter_mut().zip(keys) {
+            let (v, f) = self.required(&it, key)?;
+            *slot = self.si(v, &f, Dimension::MOMENT_OF_INERTIA)?;
+            spans.push(v.span());
+        }
+        let [ixx, iyy, izz, ixy, ixz, iyz] = c;
+        let inertia = [[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]];
+        self.check_inertia(&inertia, &it, &spans)?;
+
+        let any_inertia = c.iter().any(|x| !x.is_zero());
+        if mass.is_zero() && any_inertia {
+            self.warn(
+                mv.span(),
+                &mf,
+                "massless link with nonzero inertia; the inertia is kept, but check the mass",
+            );
+        }
+        let r = com
+            .iter()
+            .map(|x| x.to_f64() * x.to_f64())
+            .sum::<f64>()
+            .sqrt();
+        if r > COM_WARNING_DISTANCE {
+            self.warn(
+                cv.span(),
+                &cf,
+                format!(
+                    "centre of mass is {r:.3} m from the link frame origin (more than \
+                     {COM_WARNING_DISTANCE} m); check the unit"
+                ),
+            );
+        }
+        Ok(Link {
+            name,
+            mass,
+            com,
+            inertia,
+        })
+    }
+
+    /// Positive semi-definite, triangle inequalities on the diagonal, and physical
+    /// realisability (the principal moments satisfy the triangle inequalities, i.e. the
+    /// second-moment matrix `tr(I)/2 * 1 - I` is positive semi-definite).
+    fn check_inertia(
+        &self,
+        inertia: &[[Number; 3]; 3],
+        t: &Tbl<'_, '_>,
+        spans: &[Range<usize>],
+    ) -> Result<()> {
+        let m: [[f64; 3]; 3] = inertia.map(|row| row.map(|x| x.to_f64()));
+        let scale = m.iter().flatten().fold(0.0f64, |acc, x| acc.max(x.abs()));
+        if scale == 0.0 {
+            return Ok(());
+        }
+        let tol = INERTIA_TOLERANCE * scale;
+        let span_of = |k: usize| spans.get(k).cloned().unwrap_or(t.span.clone());
+        if let Some(why) = not_psd(&m, INERTIA_TOLERANCE) {
+            return Err(self.error(
+                t.span.clone(),
+                &t.path,
+                format!("the inertia tensor is not positive semi-definite: {why}"),
+            ));
+        }
+        let names = ["ixx", "iyy", "izz"];
+        for k in 0..3 {
+            let (a, b) = ((k + 1) % 3, (k + 2) % 3);
+            let (da, db, dk) = (m[a][a], m[b][b], m[k][k]);
+            if da + db < dk - tol {
+                return Err(self.error(
+                    span_of(k),
+                    &join(&t.path, names[k]),
+                    format!(
+                        "the inertia violates the triangle inequality {} + {} >= {} \
+                         ({da} + {db} < {dk} kg m^2); no rigid body has these moments",
+                        names[a], names[b], names[k]
+                    ),
+                ));
+            }
+        }
+        let half_trace = (m[0][0] + m[1][1] + m[2][2]) / 2.0;
+        let mut sigma = m.map(|row| row.map(|x| -x));
+        for (k, row) in sigma.iter_mut().enumerate() {
+            row[k] += half_trace;
+        }
+        if let Some(why) = not_psd(&sigma, INERTIA_TOLERANCE) {
+            return Err(self.error(
+                t.span.clone(),
+                &t.path,
+                format!(
+                    "no rigid body has this inertia: its principal moments violate the \
+                     triangle inequality (the second-moment matrix tr(I)/2 - I is not \
+                     positive semi-definite: {why})"
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    fn tool(&self, v: &Value<'_>, path: String, dof: usize) -> Result<Tool> {
+        let t = self.table(v, path)?;
+        self.check_keys(&t, &["link", "point", "axis"])?;
+        let (lv, lf) = self.required(&t, "link")?;
+        let n = self.plain_number(lv, &lf)?;
+        let link = match n.as_integer() {
+            Some(k) if k >= 1 && (k as u128) <= dof as u128 => (k - 1) as usize,
+            _ => {
+                return Err(self.error(
+                    lv.span(),
+                    &lf,
+                    format!(
+                        "tool link {n} is out of range; links are numbered 1..={dof} as in the \
+                         paper (1 = the link moved by the first joint)"
+                    ),
+                ))
+            }
+        };
+        let (pv, pf) = self.required(&t, "point")?;
+        let point = self.vec3(pv, &pf, Dimension::LENGTH)?;
+        let (av, af) = self.required(&t, "axis")?;
+        let [x, y, z] = self.array3(av, &af)?;
+        let axis = [
+            self.plain_number(x, &format!("{af}[0]"))?,
+            self.plain_number(y, &format!("{af}[1]"))?,
+            self.plain_number(z, &format!("{af}[2]"))?,
+        ];
+        let norm = axis
+            .iter()
+            .map(|c| c.to_f64() * c.to_f64())
+            .sum::<f64>()
+            .sqrt();
+        if (norm - 1.0).abs() > AXIS_TOLERANCE {
+            return Err(self.error(
+                av.span(),
+                &af,
+                format!("the axis must be a unit vector; its length is {norm}"),
+            ));
+        }
+        Ok(Tool { link, point, axis })
+    }
+
+    fn jet(&self, v: &Value<'_>, path: String) -> Result<Jet> {
+        let t = self.table(v, path)?;
+        self.check_keys(&t, &["density", "nozzle_diameter", "exit_velocity"])?;
+        let positive = |key: &str, dim: Dimension, allow_zero: bool| -> Result<Number> {
+            let (v, f) = self.required(&t, key)?;
+            let x = self.si(v, &f, dim)?;
+            if x.is_negative() || (!allow_zero && x.is_zero()) {
+                let rule = if allow_zero {
+                    "non-negative"
+                } else {
+                    "positive"
+                };
+                return Err(self.error(v.span(), &f, format!("must be {rule}")));
+            }
+            Ok(x)
+        };
+        Ok(Jet {
+            density: positive("density", Dimension::DENSITY, false)?,
+            nozzle_diameter: positive("nozzle_diameter", Dimension::LENGTH, false)?,
+            exit_velocity: positive("exit_velocity", Dimension::VELOCITY, true)?,
+        })
+    }
+
+    fn control(&self, v: &Value<'_>, path: String, dof: usize) -> Result<Control> {
+        let t = self.table(v, path)?;
+        self.check_keys(&t, &["pd", "smc"])?;
+        let pd = match self.optional(&t, "pd") {
+            Some((v, p)) => {
+                let pt = self.table(v, p)?;
+                self.check_keys(&pt, &["kp", "kd"])?;
+                Some(PdGains {
+                    kp: self.gains(&pt, "kp", dof, |x| x >= 0.0, "non-negative")?,
+                    kd: self.gains(&pt, "kd", dof, |x| x >= 0.0, "non-negative")?,
+                })
+            }
+            None => None,
+        };
+        let smc = match self.optional(&t, "smc") {
+            Some((v, p)) => {
+                let st = self.table(v, p)?;
+                self.check_keys(&st, &["lambda", "k", "phi"])?;
+                Some(SmcGains {
+                    lambda: self.gains(&st, "lambda", dof, |x| x > 0.0, "positive")?,
+                    k: self.gains(&st, "k", dof, |x| x >= 0.0, "non-negative")?,
+                    phi: self.gains(&st, "phi", dof, |x| x > 0.0, "positive")?,
+                })
+            }
+            None => None,
+        };
+        Ok(Control { pd, smc })
+    }
+}
+
+/// `None` if the symmetric matrix is positive semi-definite (all principal minors
+/// non-negative, each within `tol` relative to the largest entry), else which minor is negative.
+fn not_psd(m: &[[f64; 3]; 3], tol: f64) -> Option<String> {
+    let scale = m.iter().flatten().fold(0.0f64, |acc, x| acc.max(x.abs()));
+    let tol = tol * scale;
+    let names = ["ixx", "iyy", "izz"];
+    for (k, name) in names.iter().enumerate() {
+        if m[k][k] < -tol {
+            return Some(format!(
+                "the diagonal entry {name} = {} is negative",
+                m[k][k]
+            ));
+        }
+    }
+    for (a, b, off) in [(0, 1, "ixy"), (0, 2, "ixz"), (1, 2, "iyz")] {
+        let minor = m[a][a] * m[b][b] - m[a][b] * m[b][a];
+        if minor < -tol * scale {
+            return Some(format!(
+                "{} * {} - {off}^2 = {minor:e} is negative ({off} is too large)",
+                names[a], names[b]
+            ));
+        }
+    }
+    let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    if det < -tol * scale * scale {
+        return Some(format!("its determinant {det:e} is negative"));
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn locate_lines_and_columns() {
+        let src = "a = 1\nbé = \"x\"\n";
+        assert_eq!(locate(src, 0), (1, 1, "a = 1".to_string()));
+        let off = src.find("\"x\"").unwrap();
+        assert_eq!(locate(src, off), (2, 6, "bé = \"x\"".to_string()));
+        assert_eq!(locate(src, 10_000).0, 3);
+    }
+
+    #[test]
+    fn psd() {
+        let id = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        assert!(not_psd(&id, 1e-12).is_none());
+        let bad = [[1.0, 2.0, 0.0], [2.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        assert!(not_psd(&bad, 1e-12).is_some());
+    }
+}
