@@ -1,1 +1,34 @@
-//! placeholder
+//! fcm-codegen: model file to equations to straight-line, `no_std` Rust.
+//!
+//! A build script compiles a model file into Rust that a `no_std` crate includes:
+//!
+//! ```no_run
+//! // build.rs
+//! fn main() {
+//!     println!("cargo:rerun-if-changed=../models/fcm.toml");
+//!     match fcm_codegen::Config::new().model("../models/fcm.toml").compile() {
+//!         Ok(_) => {}
+//!         Err(e) => {
+//!             eprintln!("{e}");
+//!             std::process::exit(1);
+//!         }
+//!     }
+//! }
+//! ```
+//! and the crate: `pub mod model { use crate::Real; include!(concat!(env!("OUT_DIR"), "/fcm_model.rs")); }`.
+//!
+//! The pipeline is [`model`] (TOML with units -> [`fcm_symbolic::Chain`]) ->
+//! [`fcm_symbolic::derive`] (equations) -> [`lower`] (common subexpressions) -> [`emit`]
+//! (straight-line Rust) -> [`generate`] (module, header, formatting).
+#![warn(missing_docs)]
+// The crate docs show a whole `build.rs`, whose `main` is the point.
+#![allow(clippy::needless_doctest_main)]
+
+pub mod compile;
+pub mod emit;
+pub mod generate;
+pub mod lower;
+pub mod model;
+pub mod units;
+
+pub use compile::{generate_model, write_if_changed, Compiled, Config, Error};

@@ -1,0 +1,190 @@
+//! The entry point for build scripts: model file in, generated Rust written to `OUT_DIR`.
+
+use std::fs;
+use std::io;
+use std::path::{Path, PathBuf};
+
+use fcm_symbolic::{derive, Chain, DeriveOptions, JointKind};
+
+use crate::generate::{generate, GeneratedCode, ModuleInfo};
+use crate::model::{load_model, Model, ModelError, ModelWarning};
+
+/// What can go wrong when compiling a model.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// The model file is malformed or physically impossible.
+    #[error("{0}")]
+    Model(Box<ModelError>),
+    /// Reading or writing a file failed.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: io::Error,
+    },
+    /// No output directory was given and `OUT_DIR` is not set.
+    #[error("no output directory: call `out_dir` or run from a build script (OUT_DIR)")]
+    NoOutDir,
+}
+
+impl From<ModelError> for Error {
+    fn from(e: ModelError) -> Error {
+        Error::Model(Box::new(e))
+    }
+}
+
+/// The result of [`Config::compile`].
+#[derive(Clone, Debug)]
+pub struct Compiled {
+    /// The file written (or left as it was).
+    pub path: PathBuf,
+    /// `false` if the file already had these contents and was not touched.
+    pub changed: bool,
+    /// The generated code and its operation counts.
+    pub code: GeneratedCode,
+    /// The model's warnings.
+    pub warnings: Vec<ModelWarning>,
+}
+
+/// Compiles a model file into Rust, prost-build style.
+///
+/// ```no_run
+/// // build.rs
+/// fn main() {
+///     println!("cargo:rerun-if-changed=../models/fcm.toml");
+///     if let Err(e) = fcm_codegen::Config::new().model("../models/fcm.toml").compile() {
+///         eprintln!("{e}");
+///         std::process::exit(1);
+///     }
+/// }
+/// // lib.rs: include!(concat!(env!("OUT_DIR"), "/fcm_model.rs"));
+/// ```
+#[derive(Clone, Debug)]
+pub struct Config {
+    model: PathBuf,
+    out_dir: Option<PathBuf>,
+    file_name: String,
+}
+
+impl Default for Config {
+    fn default() -> Config {
+        Config::new()
+    }
+}
+
+impl Config {
+    /// Defaults: model `models/fcm.toml`, output `$OUT_DIR/fcm_model.rs`.
+    pub fn new() -> Config {
+        Config {
+            model: PathBuf::from("models/fcm.toml"),
+            out_dir: None,
+            file_name: "fcm_model.rs".to_string(),
+        }
+    }
+
+    /// The model file.
+    pub fn model(mut self, path: impl AsRef<Path>) -> Config {
+        self.model = path.as_ref().to_path_buf();
+        self
+    }
+
+    /// Where to write (default: `OUT_DIR`).
+    pub fn out_dir(mut self, dir: impl AsRef<Path>) -> Config {
+        self.out_dir = Some(dir.as_ref().to_path_buf());
+        self
+    }
+
+    /// The output file's name (default `fcm_model.rs`).
+    pub fn file_name(mut self, name: &str) -> Config {
+        self.file_name = name.to_string();
+        self
+    }
+
+    /// Loads, derives and emits, in memory.
+    pub fn generate(&self) -> Result<(Model, GeneratedCode), Error> {
+        let model = load_model(&self.model)?;
+        let label = self
+            .model
+            .file_name()
+            .map_or_else(|| "model".to_string(), |n| n.to_string_lossy().into_owned());
+        let code = generate_model(&model, &label);
+        Ok((model, code))
+    }
+
+    /// Generates and writes the file, only if its contents changed (so cargo does not
+    /// rebuild needlessly). Nothing is written when the model is rejected.
+    pub fn compile(&self) -> Result<Compiled, Error> {
+        let dir = match &self.out_dir {
+            Some(d) => d.clone(),
+            None => std::env::var_os("OUT_DIR")
+                .map(PathBuf::from)
+                .ok_or(Error::NoOutDir)?,
+        };
+        let (model, code) = self.generate()?;
+        let path = dir.join(&self.file_name);
+        let changed = write_if_changed(&path, code.code.as_bytes())?;
+        Ok(Compiled {
+            path,
+            changed,
+            code,
+            warnings: model.warnings,
+        })
+    }
+}
+
+/// The module facts of a chain.
+pub fn module_info(model: &Model, source: &str) -> ModuleInfo {
+    let chain: &Chain = &model.chain;
+    let mut constants = Vec::new();
+    if let Some(jet) = &model.jet {
+        constants.push((
+            "JET_REACTION_FORCE".to_string(),
+            "Magnitude of the water jet's reaction force `rho pi D^2 / 4 v^2`, N.".to_string(),
+            jet.reaction_force(),
+        ));
+    }
+    ModuleInfo {
+        source: source.to_string(),
+        model_name: chain.name.clone(),
+        joint_names: chain.joints.iter().map(|j| j.name.clone()).collect(),
+        joint_limits: chain.joints.iter().map(|j| j.limits).collect(),
+        revolute: chain
+            .joints
+            .iter()
+            .map(|j| j.kind == JointKind::Revolute)
+            .collect(),
+        constants,
+    }
+}
+
+/// Derives and emits a loaded model; `source` names it in the header.
+pub fn generate_model(model: &Model, source: &str) -> GeneratedCode {
+    let d = derive(&model.chain, &DeriveOptions::default());
+    generate(&d, &module_info(model, source))
+}
+
+/// Writes `contents` to `path` unless it already holds exactly that; atomically (a
+/// temporary file in the same directory, then a rename), so a reader never sees a partial
+/// file. Returns whether the file changed.
+pub fn write_if_changed(path: &Path, contents: &[u8]) -> Result<bool, Error> {
+    if fs::read(path).is_ok_and(|old| old == contents) {
+        return Ok(false);
+    }
+    let io_err = |source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let dir = path.parent().unwrap_or(Path::new("."));
+    fs::create_dir_all(dir).map_err(io_err)?;
+    let name = path
+        .file_name()
+        .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    fs::write(&tmp, contents).map_err(io_err)?;
+    if let Err(e) = fs::rename(&tmp, path) {
+        let _ = fs::remove_file(&tmp);
+        return Err(io_err(e));
+    }
+    Ok(true)
+}
