@@ -12,7 +12,9 @@
 //! Every quantity is simplified as it is formed ([`Simplifier`]), so intermediate results
 //! stay canonical and shared.
 
-use crate::chain::{Chain, Convention, JointKind};
+use std::collections::{BTreeMap, HashMap};
+
+use crate::chain::{Angle, Chain, Convention, JointKind};
 use crate::expr::{Arena, Id, Var, VarKind};
 use crate::number::Number;
 use crate::simplify::Simplifier;
@@ -102,6 +104,7 @@ struct Builder {
     simp: Simplifier,
     mode: Parameters,
     params: Vec<(Var, Number)>,
+    angles: BTreeMap<Var, f64>,
 }
 
 impl Builder {
@@ -111,6 +114,34 @@ impl Builder {
 
     fn num(&mut self, n: Number) -> Id {
         self.ar.num(n)
+    }
+
+    /// `(cos, sin)` of a constant angle: exact numbers for multiples of 90 degrees,
+    /// otherwise `cos(x)`, `sin(x)` of a symbol `x` that [`Builder::fold_angles`] replaces
+    /// by its value at the end, so that `cos^2 + sin^2` cancels exactly on the way.
+    fn angle(&mut self, name: &str, angle: &Angle) -> (Id, Id) {
+        let (c, s) = angle.cos_sin();
+        if c.is_exact() && s.is_exact() {
+            return (self.ar.num(c), self.ar.num(s));
+        }
+        let v = self.ar.symbol(name, VarKind::Parameter);
+        self.angles.insert(v, angle.radians());
+        let x = self.ar.var(v);
+        (self.ar.cos(x), self.ar.sin(x))
+    }
+
+    /// Replaces the angle symbols by their values and re-simplifies.
+    fn fold_angles(&mut self, id: Id) -> Id {
+        if self.angles.is_empty() {
+            return id;
+        }
+        let map: HashMap<Var, Id> = self
+            .angles
+            .iter()
+            .map(|(&v, &x)| (v, self.ar.num(Number::float(x).unwrap_or(Number::ZERO))))
+            .collect();
+        let r = self.ar.substitute(id, &map);
+        self.s(r)
     }
 
     /// A parameter: a constant, or a symbol with a recorded value.
@@ -186,6 +217,7 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
         simp: Simplifier::with_budget(options.budget),
         mode: options.parameters,
         params: Vec::new(),
+        angles: BTreeMap::new(),
     };
     let q: Vec<Var> = (1..=n)
         .map(|i| b.ar.symbol(&format!("q{i}"), VarKind::Position))
@@ -209,25 +241,26 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
     let mut frames: Vec<(M3, V3)> = Vec::with_capacity(n);
     for (i, joint) in chain.joints.iter().enumerate() {
         let k = i + 1;
-        let (ca, sa) = joint.alpha.cos_sin();
-        let (ca, sa) = (b.num(ca), b.num(sa));
+        let (ca, sa) = b.angle(&format!("alpha{k}"), &joint.alpha);
         let (ct, st, d) = match joint.kind {
             JointKind::Revolute => {
                 let qv = b.ar.var(q[i]);
                 let (cq, sq) = (b.ar.cos(qv), b.ar.sin(qv));
-                let (c0, s0) = joint.theta.cos_sin();
+                let (c0, s0) = b.angle(&format!("theta{k}"), &joint.theta);
                 // cos(q + t0) = cq c0 - sq s0, sin(q + t0) = sq c0 + cq s0
-                let ct = b.ar.linear_combination(&[(cq, c0), (sq, s0.neg())]);
-                let st = b.ar.linear_combination(&[(sq, c0), (cq, s0)]);
+                let (a1, a2) = (b.ar.mul(cq, c0), b.ar.mul(sq, s0));
+                let ct = b.ar.sub(a1, a2);
+                let (b1, b2) = (b.ar.mul(sq, c0), b.ar.mul(cq, s0));
+                let st = b.ar.add(b1, b2);
                 let d = b.param(&format!("d{k}"), joint.d);
                 (ct, st, d)
             }
             JointKind::Prismatic => {
-                let (c0, s0) = joint.theta.cos_sin();
+                let (c0, s0) = b.angle(&format!("theta{k}"), &joint.theta);
                 let qv = b.ar.var(q[i]);
                 let off = b.param(&format!("d{k}"), joint.d);
                 let d = b.ar.add(qv, off);
-                (b.num(c0), b.num(s0), d)
+                (c0, s0, d)
             }
         };
         let a = b.param(&format!("a{k}"), joint.a);
@@ -450,6 +483,42 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
             b.dot(col, f_ids)
         })
         .collect();
+
+    // constant angles that are not multiples of 90 degrees become numbers only now
+    let mut fold = |m: &mut Vec<Vec<Id>>| {
+        for row in m.iter_mut() {
+            for x in row.iter_mut() {
+                *x = b.fold_angles(*x);
+            }
+        }
+    };
+    fold(&mut mass_matrix);
+    fold(&mut coriolis_matrix);
+    fold(&mut tool_jacobian);
+    let fold_vec = |b: &mut Builder, v: &mut [Id]| {
+        for x in v.iter_mut() {
+            *x = b.fold_angles(*x);
+        }
+    };
+    let mut coriolis_torque = coriolis_torque;
+    let mut gravity = gravity;
+    let mut inverse_dynamics = inverse_dynamics;
+    let mut tool_force_torque = tool_force_torque;
+    let mut tool_position = tool_position;
+    let mut tool_axis = tool_axis;
+    fold_vec(&mut b, &mut coriolis_torque);
+    fold_vec(&mut b, &mut gravity);
+    fold_vec(&mut b, &mut inverse_dynamics);
+    fold_vec(&mut b, &mut tool_force_torque);
+    fold_vec(&mut b, &mut tool_position);
+    fold_vec(&mut b, &mut tool_axis);
+    let potential_energy = b.fold_angles(potential_energy);
+    for (r, p) in frames.iter_mut() {
+        for row in r.iter_mut() {
+            fold_vec(&mut b, row);
+        }
+        fold_vec(&mut b, p);
+    }
 
     Derivation {
         symbols: Symbols {
