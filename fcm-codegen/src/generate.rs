@@ -95,6 +95,14 @@ pub fn functions(d: &Derivation) -> Vec<Function> {
             outputs: d.gravity.clone(),
         },
         Function {
+            name: "potential_energy".into(),
+            doc: "Potential energy `P(q) = -sum_i m_i g . p_ci`, J (zero at the base origin)."
+                .into(),
+            args: vec![q.clone()],
+            shape: Shape::Vector(1),
+            outputs: vec![d.potential_energy],
+        },
+        Function {
             name: "mass_coriolis_gravity".into(),
             doc: "`(M(q), C(q, qd), G(q))` in one call, sharing subexpressions.".into(),
             args: vec![q.clone(), qd.clone()],

@@ -616,7 +616,20 @@ impl Arena {
 
     /// A displayable view of `id`.
     pub fn display(&self, id: Id) -> Display<'_> {
-        Display { arena: self, id }
+        Display {
+            arena: self,
+            id,
+            short_trig: false,
+        }
+    }
+
+    /// Like [`Arena::display`], with `sin(qK)` and `cos(qK)` written `sK` and `cK`.
+    pub fn display_short(&self, id: Id) -> Display<'_> {
+        Display {
+            arena: self,
+            id,
+            short_trig: true,
+        }
     }
 }
 
@@ -641,9 +654,18 @@ fn exact_sqrt(r: Rational) -> Option<Rational> {
 pub struct Display<'a> {
     arena: &'a Arena,
     id: Id,
+    short_trig: bool,
 }
 
 impl Display<'_> {
+    /// `K` for the symbol `qK`.
+    fn joint_suffix(&self, x: Id) -> Option<&str> {
+        match self.arena.node(x) {
+            Node::Var(v) => self.arena.symbol_name(*v).strip_prefix('q'),
+            _ => None,
+        }
+    }
+
     fn write(&self, f: &mut fmt::Formatter<'_>, id: Id, parent_prec: u8) -> fmt::Result {
         let a = self.arena;
         match a.node(id) {
@@ -655,6 +677,14 @@ impl Display<'_> {
                 }
             }
             Node::Var(v) => write!(f, "{}", a.symbol_name(*v)),
+            Node::Sin(x) | Node::Cos(x) if self.short_trig && self.joint_suffix(*x).is_some() => {
+                let letter = if matches!(a.node(id), Node::Sin(_)) {
+                    's'
+                } else {
+                    'c'
+                };
+                write!(f, "{letter}{}", self.joint_suffix(*x).unwrap_or_default())
+            }
             Node::Sin(x) => {
                 write!(f, "sin(")?;
                 self.write(f, *x, 0)?;

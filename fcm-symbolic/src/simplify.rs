@@ -277,15 +277,21 @@ pub fn monomial_expr(arena: &mut Arena, c: Number, mono: &Monomial) -> Id {
     arena.product(&fs)
 }
 
-/// Writes a polynomial in expanded form, terms in canonical order: `0.5*x^2 - y + 3`.
+/// Total degree of a monomial.
+pub fn degree(m: &Monomial) -> u32 {
+    m.iter().map(|&(_, e)| e).sum()
+}
+
+/// Writes a polynomial in expanded form, terms in canonical order: `0.5*x^2 - y + 3`;
+/// `sin(qK)`, `cos(qK)` are written `sK`, `cK`.
 pub fn format_poly(arena: &Arena, p: &Poly) -> String {
     if p.is_zero() {
         return "0".to_string();
     }
     let mut out = String::new();
-    // constant last reads more naturally
+    // highest degree first, constant last (a stable sort keeps canonical order otherwise)
     let mut terms: Vec<(&Monomial, &Number)> = p.terms().collect();
-    terms.sort_by_key(|(m, _)| m.is_empty());
+    terms.sort_by_key(|(m, _)| std::cmp::Reverse(degree(m)));
     for (i, (m, c)) in terms.into_iter().enumerate() {
         let neg = c.is_negative();
         let mag = c.abs();
@@ -307,7 +313,7 @@ pub fn format_poly(arena: &Arena, p: &Poly) -> String {
             if j > 0 {
                 out.push('*');
             }
-            let atom = arena.display(a).to_string();
+            let atom = arena.display_short(a).to_string();
             let _ = write!(out, "{atom}");
             if e != 1 {
                 let _ = write!(out, "^{e}");

@@ -1,0 +1,232 @@
+//! The command line: `fcm derive`, `fcm emit`, `fcm eval`.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use fcm_codegen::model::{load_model, Model};
+use fcm_symbolic::{derive, DeriveOptions, Parameters};
+
+use crate::equations::{self, Format};
+use crate::evaluate::evaluate;
+
+/// fcm: a symbolic model compiler for robot manipulators.
+#[derive(Debug, Parser)]
+#[command(name = "fcm", version, about)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Print the derived equations: M(q), C(q, qd), G(q), tau, tool kinematics.
+    Derive {
+        /// The model file.
+        #[arg(long, default_value = "models/fcm.toml")]
+        model: PathBuf,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+        /// Keep the model's parameters as symbols (m2, a1, Ixx2, g, ...) instead of numbers.
+        #[arg(long)]
+        symbolic: bool,
+    },
+    /// Print (or write) the generated Rust.
+    Emit {
+        /// The model file.
+        #[arg(long, default_value = "models/fcm.toml")]
+        model: PathBuf,
+        /// Write to this file (atomically, and only if it changed) instead of stdout.
+        #[arg(short = 'o', long)]
+        output: Option<PathBuf>,
+        /// Print the operation counts of each function instead of the code.
+        #[arg(long)]
+        stats: bool,
+    },
+    /// Evaluate M, C, C qd, G, tau, the tool position and Jacobian at one state.
+    Eval {
+        /// The model file (derived at run time: any model, not only the compiled-in one).
+        #[arg(long, default_value = "models/fcm.toml")]
+        model: PathBuf,
+        /// Joint positions, comma-separated (rad or m).
+        #[arg(
+            long,
+            value_delimiter = ',',
+            allow_hyphen_values = true,
+            required = true
+        )]
+        q: Vec<f64>,
+        /// Joint velocities (default: zeros).
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        qd: Vec<f64>,
+        /// Joint accelerations (default: zeros).
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        qdd: Vec<f64>,
+        /// Print JSON (keys M, C, Cqd, G, tau, tool_position, tool_jacobian).
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// An error to report: a message, already rendered with its context.
+#[derive(Debug)]
+pub struct Failure(pub String);
+
+fn load(path: &Path) -> Result<Model, Failure> {
+    let model = load_model(path).map_err(|e| Failure(e.to_string()))?;
+    for w in &model.warnings {
+        eprintln!("{w}");
+    }
+    Ok(model)
+}
+
+fn state(name: &str, v: Vec<f64>, n: usize) -> Result<Vec<f64>, Failure> {
+    if v.is_empty() && name != "--q" {
+        return Ok(vec![0.0; n]);
+    }
+    if v.len() != n {
+        return Err(Failure(format!(
+            "{name} has {} values but the model has {n} joints",
+            v.len()
+        )));
+    }
+    if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+        return Err(Failure(format!("{name} contains {x}, which is not finite")));
+    }
+    Ok(v)
+}
+
+/// Runs one command, returning what to print on stdout.
+pub fn run(cli: Cli) -> Result<String, Failure> {
+    match cli.command {
+        Command::Derive {
+            model,
+            format,
+            symbolic,
+        } => {
+            let m = load(&model)?;
+            let options = DeriveOptions {
+                parameters: if symbolic {
+                    Parameters::Symbolic
+                } else {
+                    Parameters::Numeric
+                },
+                ..DeriveOptions::default()
+            };
+            let d = derive(&m.chain, &options);
+            let name = file_label(&model);
+            Ok(match format {
+                Format::Text => {
+                    let mut header = format!(
+                        "fcm {}: equations of model \"{}\" ({name}), {} joints",
+                        env!("CARGO_PKG_VERSION"),
+                        m.chain.name,
+                        d.dof
+                    );
+                    if symbolic {
+                        let params: Vec<String> = d
+                            .symbols
+                            .parameters
+                            .iter()
+                            .map(|(v, x)| format!("{} = {}", d.arena.symbol_name(*v), x))
+                            .collect();
+                        header.push_str("\nparameters: ");
+                        header.push_str(&params.join(", "));
+                    }
+                    equations::text(&d, &header)
+                }
+                Format::Latex => equations::latex(&d),
+                Format::Json => {
+                    let mut s = serde_json::to_string_pretty(&equations::json(&d, &m.chain.name))
+                        .map_err(|e| Failure(e.to_string()))?;
+                    s.push('\n');
+                    s
+                }
+            })
+        }
+        Command::Emit {
+            model,
+            output,
+            stats,
+        } => {
+            let m = load(&model)?;
+            let code = fcm_codegen::generate_model(&m, &file_label(&model));
+            let table = stats_table(&code.counts);
+            match output {
+                Some(path) => {
+                    let changed = fcm_codegen::write_if_changed(&path, code.code.as_bytes())
+                        .map_err(|e| Failure(e.to_string()))?;
+                    eprintln!(
+                        "{} {}",
+                        if changed { "wrote" } else { "unchanged:" },
+                        path.display()
+                    );
+                    Ok(if stats { table } else { String::new() })
+                }
+                None => Ok(if stats { table } else { code.code }),
+            }
+        }
+        Command::Eval {
+            model,
+            q,
+            qd,
+            qdd,
+            json,
+        } => {
+            let m = load(&model)?;
+            let n = m.chain.dof();
+            let q = state("--q", q, n)?;
+            let qd = state("--qd", qd, n)?;
+            let qdd = state("--qdd", qdd, n)?;
+            let d = derive(&m.chain, &DeriveOptions::default());
+            let e = evaluate(&d, &q, &qd, &qdd);
+            if json {
+                let mut s = serde_json::to_string_pretty(&e).map_err(|e| Failure(e.to_string()))?;
+                s.push('\n');
+                Ok(s)
+            } else {
+                Ok(e.to_text())
+            }
+        }
+    }
+}
+
+/// The operation-count table of `fcm emit --stats`.
+pub fn stats_table(counts: &[(String, fcm_codegen::emit::OpCounts)]) -> String {
+    let mut out = format!(
+        "{:<24} {:>7} {:>7} {:>5} {:>5} {:>5} {:>5} {:>5}\n",
+        "function", "mul", "add", "neg", "div", "sin", "cos", "sqrt"
+    );
+    for (name, c) in counts {
+        out.push_str(&format!(
+            "{:<24} {:>7} {:>7} {:>5} {:>5} {:>5} {:>5} {:>5}\n",
+            name, c.mul, c.add, c.neg, c.div, c.sin, c.cos, c.sqrt
+        ));
+    }
+    out
+}
+
+fn file_label(path: &Path) -> String {
+    path.file_name().map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
+}
+
+/// Parses the arguments, runs, prints; the process's exit code.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(out) => {
+            print!("{out}");
+            ExitCode::SUCCESS
+        }
+        Err(Failure(msg)) => {
+            eprintln!("{msg}");
+            ExitCode::FAILURE
+        }
+    }
+}
