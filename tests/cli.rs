@@ -1,0 +1,182 @@
+//! The command-line tool: the build-time generated model and `fcm eval`'s run-time
+//! derivation agree; output is identical across processes (hash seeds); errors are clear.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn fcm(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_fcm"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("fcm runs")
+}
+
+fn parse(out: &std::process::Output) -> serde_json::Value {
+    assert!(
+        out.status.success(),
+        "fcm failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("valid JSON")
+}
+
+fn list(v: &[f64]) -> String {
+    v.iter()
+        .map(|x| format!("{x:e}"))
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
+fn close(a: f64, b: f64, scale: f64) -> bool {
+    (a - b).abs() <= 1e-12 * scale.max(1.0)
+}
+
+#[test]
+fn eval_agrees_with_the_compiled_in_model() {
+    use fcm_runtime::model;
+    let states: [([f64; 2], [f64; 2], [f64; 2]); 4] = [
+        ([0.0, 0.0], [0.0, 0.0], [0.0, 0.0]),
+        ([0.3, -0.2], [1.0, 2.0], [0.5, -1.0]),
+        ([-2.5, 1.4], [-0.7, 0.3], [3.0, 2.0]),
+        ([6.0, 3.1], [2.0, -2.0], [-5.0, 5.0]),
+    ];
+    for (q, qd, qdd) in states {
+        let out = fcm(&[
+            "eval",
+            "--q",
+            &list(&q),
+            "--qd",
+            &list(&qd),
+            "--qdd",
+            &list(&qdd),
+            "--json",
+        ]);
+        let v = parse(&out);
+        let keys = [
+            "M",
+            "C",
+            "Cqd",
+            "G",
+            "tau",
+            "tool_position",
+            "tool_jacobian",
+        ];
+        let obj = v.as_object().expect("object");
+        assert_eq!(obj.len(), keys.len(), "exactly the documented keys");
+        let get = |k: &str| -> Vec<f64> {
+            let x = &v[k];
+            let flat: Vec<serde_json::Value> = match x.as_array().and_then(|a| a.first()) {
+                Some(serde_json::Value::Array(_)) => x
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .flat_map(|r| r.as_array().unwrap().clone())
+                    .collect(),
+                _ => x.as_array().expect("array").clone(),
+            };
+            flat.iter().map(|e| e.as_f64().expect("number")).collect()
+        };
+        let m = model::mass_matrix(&q);
+        let c = model::coriolis_matrix(&q, &qd);
+        let expected: Vec<(&str, Vec<f64>)> = vec![
+            ("M", m.iter().flatten().copied().collect()),
+            ("C", c.iter().flatten().copied().collect()),
+            ("Cqd", model::coriolis_torque(&q, &qd).to_vec()),
+            ("G", model::gravity(&q).to_vec()),
+            ("tau", model::inverse_dynamics(&q, &qd, &qdd).to_vec()),
+            ("tool_position", model::tool_position(&q).to_vec()),
+            (
+                "tool_jacobian",
+                model::tool_jacobian(&q).iter().flatten().copied().collect(),
+            ),
+        ];
+        for (k, want) in expected {
+            let got = get(k);
+            assert_eq!(got.len(), want.len(), "{k}");
+            let scale = want.iter().fold(0.0f64, |s, x| s.max(x.abs()));
+            for (g, w) in got.iter().zip(&want) {
+                assert!(
+                    close(*g, *w, scale),
+                    "{k} at {q:?}: eval {g} vs compiled {w}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn emit_is_identical_across_processes_and_matches_the_library() {
+    let model = fcm_codegen::model::load_model(&root().join("models/fcm.toml")).unwrap();
+    let lib = fcm_codegen::generate_model(&model, "fcm.toml").code;
+    for _ in 0..3 {
+        let out = fcm(&["emit"]);
+        assert!(out.status.success());
+        assert_eq!(String::from_utf8(out.stdout).unwrap(), lib);
+    }
+    for model in [
+        "tests/models/rrr_modified.toml",
+        "tests/models/stanford_like.toml",
+    ] {
+        let a = fcm(&["emit", "--model", model]).stdout;
+        let b = fcm(&["emit", "--model", model]).stdout;
+        assert!(!a.is_empty());
+        assert_eq!(a, b, "{model}");
+    }
+}
+
+#[test]
+fn emit_writes_the_file_only_when_it_changes() {
+    let dir = std::env::temp_dir().join(format!("fcm-cli-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("model.rs");
+    let path = file.to_str().unwrap();
+    let first = fcm(&["emit", "-o", path]);
+    assert!(first.status.success());
+    assert!(String::from_utf8_lossy(&first.stderr).contains("wrote"));
+    let before = std::fs::metadata(&file).unwrap().modified().unwrap();
+    let second = fcm(&["emit", "-o", path]);
+    assert!(String::from_utf8_lossy(&second.stderr).contains("unchanged"));
+    assert_eq!(
+        std::fs::metadata(&file).unwrap().modified().unwrap(),
+        before
+    );
+    // A broken model writes nothing and leaves the good file alone.
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, "[model]\nname = 1\n").unwrap();
+    let good = std::fs::read(&file).unwrap();
+    let failed = fcm(&["emit", "--model", bad.to_str().unwrap(), "-o", path]);
+    assert!(!failed.status.success());
+    assert_eq!(std::fs::read(&file).unwrap(), good);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn eval_rejects_a_state_of_the_wrong_size() {
+    let out = fcm(&["eval", "--q", "0.1"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--q has 1 values but the model has 2 joints"),
+        "{err}"
+    );
+}
+
+#[test]
+fn derive_formats_parse() {
+    let v = parse(&fcm(&["derive", "--format", "json"]));
+    assert_eq!(v["dof"], 2);
+    assert_eq!(v["M"][1][1], "0.092072313304");
+    let latex = fcm(&["derive", "--format", "latex"]);
+    assert!(String::from_utf8_lossy(&latex.stdout).starts_with("\\begin{align*}"));
+    let sym = fcm(&["derive", "--symbolic"]);
+    let text = String::from_utf8_lossy(&sym.stdout);
+    assert!(
+        text.contains("M[2,2] = 2*a2*rx2*m2 + a2^2*m2 + rx2^2*m2 + Izz2"),
+        "{text}"
+    );
+}
