@@ -37,6 +37,11 @@ pub struct DeriveOptions {
     pub parameters: Parameters,
     /// Expansion budget of the simplifier (terms per subexpression).
     pub budget: usize,
+    /// Replace the symbols of constant angles that are not multiples of 90 degrees
+    /// (`theta3`, `alpha2`, ...) by their values at the end (default). Without folding, the
+    /// results hold exactly as identities in those symbols, which is what exact checks such
+    /// as the skew-symmetry of `Mdot - 2C` need; [`Derivation::evaluate`] still works.
+    pub fold_angles: bool,
 }
 
 impl Default for DeriveOptions {
@@ -44,6 +49,7 @@ impl Default for DeriveOptions {
         DeriveOptions {
             parameters: Parameters::Numeric,
             budget: 256,
+            fold_angles: true,
         }
     }
 }
@@ -105,6 +111,7 @@ struct Builder {
     mode: Parameters,
     params: Vec<(Var, Number)>,
     angles: BTreeMap<Var, f64>,
+    fold: bool,
 }
 
 impl Builder {
@@ -132,7 +139,7 @@ impl Builder {
 
     /// Replaces the angle symbols by their values and re-simplifies.
     fn fold_angles(&mut self, id: Id) -> Id {
-        if self.angles.is_empty() {
+        if self.angles.is_empty() || !self.fold {
             return id;
         }
         let map: HashMap<Var, Id> = self
@@ -218,6 +225,7 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
         mode: options.parameters,
         params: Vec::new(),
         angles: BTreeMap::new(),
+        fold: options.fold_angles,
     };
     let q: Vec<Var> = (1..=n)
         .map(|i| b.ar.symbol(&format!("q{i}"), VarKind::Position))
@@ -520,6 +528,12 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
         fold_vec(&mut b, p);
     }
 
+    if !b.fold {
+        // unfolded angle symbols evaluate like parameters
+        for (&v, &x) in &b.angles {
+            b.params.push((v, Number::float(x).unwrap_or(Number::ZERO)));
+        }
+    }
     Derivation {
         symbols: Symbols {
             q,

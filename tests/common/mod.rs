@@ -1,0 +1,251 @@
+//! Helpers shared by the integration tests that check the generated models: a deterministic
+//! PRNG, state sampling inside the joint limits, error metrics, conversions between the
+//! generated arrays and nalgebra, and a small dense solver.
+#![allow(dead_code)]
+
+use std::f64::consts::{PI, TAU};
+use std::path::{Path, PathBuf};
+
+use fcm_reference::RefModel;
+use fcm_symbolic::Chain;
+use fcm_test_models::Real;
+use nalgebra::{DMatrix, DVector};
+
+/// The splitmix64 generator (Steele, Lea and Flood): tiny, fast and fully deterministic.
+#[derive(Clone, Debug)]
+pub struct Rng(u64);
+
+impl Rng {
+    /// A generator seeded with `seed` mixed with the bytes of `name` (one stream per model).
+    pub fn new(seed: u64, name: &str) -> Rng {
+        let mut s = seed;
+        for b in name.bytes() {
+            s = s.rotate_left(8) ^ u64::from(b);
+        }
+        Rng(s)
+    }
+
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in `[0, 1)` with 53 random bits.
+    pub fn unit(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+
+    /// Uniform in `[lo, hi)`.
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+
+    /// `N` independent uniforms in `[lo, hi)`.
+    pub fn array<const N: usize>(&mut self, lo: f64, hi: f64) -> [f64; N] {
+        std::array::from_fn(|_| self.uniform(lo, hi))
+    }
+
+    /// Joint positions uniform inside the limits; a revolute joint whose range is wider than
+    /// a full turn is sampled in `[-pi, pi]`.
+    pub fn joint_positions<const N: usize>(
+        &mut self,
+        limits: &[[f64; 2]; N],
+        revolute: &[bool; N],
+    ) -> [f64; N] {
+        std::array::from_fn(|i| {
+            let [lo, hi] = limits[i];
+            if revolute[i] && hi - lo > TAU {
+                self.uniform(-PI, PI)
+            } else {
+                self.uniform(lo, hi)
+            }
+        })
+    }
+}
+
+/// A random state of an `N`-joint model and a force at the tool.
+#[derive(Clone, Copy, Debug)]
+pub struct State<const N: usize> {
+    /// Joint positions.
+    pub q: [f64; N],
+    /// Joint velocities.
+    pub qd: [f64; N],
+    /// Joint accelerations.
+    pub qdd: [f64; N],
+    /// Force at the tool point, base frame, N.
+    pub f: [f64; 3],
+}
+
+impl<const N: usize> State<N> {
+    /// q inside the limits, qd in [-2, 2], qdd in [-5, 5], f in [-800, 800] N.
+    pub fn sample(rng: &mut Rng, limits: &[[f64; 2]; N], revolute: &[bool; N]) -> State<N> {
+        State {
+            q: rng.joint_positions(limits, revolute),
+            qd: rng.array(-2.0, 2.0),
+            qdd: rng.array(-5.0, 5.0),
+            f: rng.array(-800.0, 800.0),
+        }
+    }
+
+    /// The same state with every entry rounded to `f32` (so that `f32` and `f64` evaluations
+    /// see the same inputs).
+    pub fn rounded_to_f32(&self) -> State<N> {
+        State {
+            q: self.q.map(|x| f64::from(x as f32)),
+            qd: self.qd.map(|x| f64::from(x as f32)),
+            qdd: self.qdd.map(|x| f64::from(x as f32)),
+            f: self.f.map(|x| f64::from(x as f32)),
+        }
+    }
+}
+
+/// Converts an `f64` array to the generated code's scalar type.
+pub fn cast<R: Real, const N: usize>(a: &[f64; N]) -> [R; N] {
+    a.map(R::lit)
+}
+
+/// A vector of the generated code, as `f64`.
+pub fn vec_f64<R: Real, const N: usize>(v: &[R; N]) -> Vec<f64> {
+    v.iter().map(|x| x.to_f64()).collect()
+}
+
+/// A row-major matrix of the generated code, flattened row by row, as `f64`.
+pub fn rows_f64<R: Real, const C: usize, const N: usize>(m: &[[R; C]; N]) -> Vec<f64> {
+    m.iter().flatten().map(|x| x.to_f64()).collect()
+}
+
+/// An nalgebra matrix flattened row by row (the layout of [`rows_f64`]).
+pub fn dmatrix_rows(m: &DMatrix<f64>) -> Vec<f64> {
+    (0..m.nrows())
+        .flat_map(|r| (0..m.ncols()).map(move |c| m[(r, c)]))
+        .collect()
+}
+
+/// A generated `f64` matrix as an nalgebra matrix.
+pub fn to_dmatrix<const C: usize, const N: usize>(m: &[[f64; C]; N]) -> DMatrix<f64> {
+    DMatrix::from_fn(N, C, |r, c| m[r][c])
+}
+
+/// Largest absolute entry (0 for an empty slice).
+pub fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |m, x| m.max(x.abs()))
+}
+
+/// The relative error of a quantity: `max |generated - reference| / max |reference|` (the
+/// denominator floored at 1e-300). NaN anywhere gives infinity.
+pub fn rel_err(generated: &[f64], reference: &[f64]) -> f64 {
+    assert_eq!(generated.len(), reference.len(), "length mismatch");
+    if generated.iter().chain(reference).any(|x| !x.is_finite()) {
+        return f64::INFINITY;
+    }
+    let diff = generated
+        .iter()
+        .zip(reference)
+        .fold(0.0f64, |m, (g, r)| m.max((g - r).abs()));
+    diff / max_abs(reference).max(1e-300)
+}
+
+/// Path of a file relative to the workspace root.
+pub fn workspace_path(relative: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(relative)
+}
+
+/// The chain of the generated module `name` (looked up in `fcm_test_models::MODEL_FILES`),
+/// loaded from its model file.
+pub fn chain(name: &str) -> Chain {
+    let (_, file) = fcm_test_models::MODEL_FILES
+        .iter()
+        .find(|(module, _)| *module == name)
+        .unwrap_or_else(|| panic!("{name} is not in fcm_test_models::MODEL_FILES"));
+    let path = workspace_path(file);
+    match fcm_codegen::model::load_model(&path) {
+        Ok(model) => model.chain,
+        Err(e) => panic!("cannot load {}: {e}", path.display()),
+    }
+}
+
+/// The reference model of the generated module `name`.
+pub fn reference(name: &str) -> RefModel {
+    RefModel::new(&chain(name))
+}
+
+/// `J^T f` with an nalgebra `3 x n` Jacobian.
+pub fn jacobian_transpose_times(jac: &DMatrix<f64>, f: &[f64; 3]) -> DVector<f64> {
+    jac.transpose() * DVector::from_column_slice(f)
+}
+
+/// Solves `M x = b` for a symmetric positive definite `M` by Cholesky, without allocating.
+/// `None` if `M` is not numerically positive definite.
+pub fn cholesky_solve<const N: usize>(m: &[[f64; N]; N], b: &[f64; N]) -> Option<[f64; N]> {
+    let mut l = [[0.0; N]; N];
+    for i in 0..N {
+        for j in 0..=i {
+            let s = m[i][j] - (0..j).map(|k| l[i][k] * l[j][k]).sum::<f64>();
+            if i == j {
+                if s <= 0.0 || !s.is_finite() {
+                    return None;
+                }
+                l[i][i] = s.sqrt();
+            } else {
+                l[i][j] = s / l[j][j];
+            }
+        }
+    }
+    let mut y = [0.0; N];
+    for i in 0..N {
+        let s = b[i] - (0..i).map(|k| l[i][k] * y[k]).sum::<f64>();
+        y[i] = s / l[i][i];
+    }
+    let mut x = [0.0; N];
+    for i in (0..N).rev() {
+        let s = y[i] - (i + 1..N).map(|k| l[k][i] * x[k]).sum::<f64>();
+        x[i] = s / l[i][i];
+    }
+    Some(x)
+}
+
+/// `a^T M b`.
+pub fn quadratic_form<const N: usize>(a: &[f64; N], m: &[[f64; N]; N], b: &[f64; N]) -> f64 {
+    (0..N)
+        .map(|i| a[i] * (0..N).map(|j| m[i][j] * b[j]).sum::<f64>())
+        .sum()
+}
+
+/// One classical Runge-Kutta step of `q' = qd, qd' = acc(q, qd)`.
+pub fn rk4_step<const N: usize>(
+    q: &[f64; N],
+    qd: &[f64; N],
+    dt: f64,
+    acc: &impl Fn(&[f64; N], &[f64; N]) -> [f64; N],
+) -> ([f64; N], [f64; N]) {
+    let axpy = |x: &[f64; N], k: f64, y: &[f64; N]| -> [f64; N] {
+        std::array::from_fn(|i| x[i] + k * y[i])
+    };
+    let k1q = *qd;
+    let k1v = acc(q, qd);
+    let (q2, v2) = (axpy(q, dt / 2.0, &k1q), axpy(qd, dt / 2.0, &k1v));
+    let k2q = v2;
+    let k2v = acc(&q2, &v2);
+    let (q3, v3) = (axpy(q, dt / 2.0, &k2q), axpy(qd, dt / 2.0, &k2v));
+    let k3q = v3;
+    let k3v = acc(&q3, &v3);
+    let (q4, v4) = (axpy(q, dt, &k3q), axpy(qd, dt, &k3v));
+    let k4q = v4;
+    let k4v = acc(&q4, &v4);
+    let step = |x: &[f64; N], a: &[f64; N], b: &[f64; N], c: &[f64; N], d: &[f64; N]| {
+        std::array::from_fn(|i| x[i] + dt / 6.0 * (a[i] + 2.0 * b[i] + 2.0 * c[i] + d[i]))
+    };
+    (
+        step(q, &k1q, &k2q, &k3q, &k4q),
+        step(qd, &k1v, &k2v, &k3v, &k4v),
+    )
+}
+
+/// Bit patterns of a flattened `f64` quantity, for exact comparisons.
+pub fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}

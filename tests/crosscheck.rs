@@ -1,0 +1,302 @@
+//! The generated code of every test model against the independent numeric reference
+//! (`fcm-reference`: RNEA, CRBA, Christoffel symbols by dual numbers, explicit kinematics), in
+//! `f64` and in `f32`, on random states inside the joint limits.
+//!
+//! Run with `cargo test --test crosscheck -- --nocapture` to see the table of the largest
+//! errors per model and function.
+
+mod common;
+
+use common::{max_abs, rel_err, State};
+
+/// Random states per model.
+const STATES: usize = 1000;
+/// Largest relative error accepted for the `f64` code.
+const TOL_F64: f64 = 1e-12;
+/// Largest relative error accepted for the `f32` code (against the `f64` reference).
+const TOL_F32: f64 = 1e-4;
+
+/// The functions compared, in the order of the `evaluate` and `reference` vectors.
+const FUNCTIONS: [&str; 14] = [
+    "mass_matrix",
+    "coriolis_matrix",
+    "coriolis_torque",
+    "coriolis_torque + gravity (rnea)",
+    "gravity",
+    "potential_energy",
+    "mass_coriolis_gravity.M",
+    "mass_coriolis_gravity.C",
+    "mass_coriolis_gravity.G",
+    "inverse_dynamics",
+    "tool_position",
+    "tool_axis",
+    "tool_jacobian",
+    "tool_force_torque",
+];
+
+/// Quantities more than this factor smaller than their largest magnitude over all sampled
+/// states are judged relative to that largest magnitude times this factor (see
+/// [`Errors::record`]).
+const FLOOR: f64 = 1e-3;
+
+/// The errors of one function in one precision over all states.
+#[derive(Clone, Debug)]
+struct Errors<const N: usize> {
+    /// Largest relative error (denominator floored at `FLOOR` times the global scale), the
+    /// asserted metric, and the state where it occurred.
+    worst: f64,
+    worst_state: Option<State<N>>,
+    /// Largest plain relative error `max |g - r| / max |r|` at the same state.
+    worst_plain: f64,
+    worst_plain_state: Option<State<N>>,
+    /// States where the plain relative error exceeds the tolerance.
+    plain_over_tolerance: usize,
+}
+
+impl<const N: usize> Errors<N> {
+    fn new() -> Errors<N> {
+        Errors {
+            worst: 0.0,
+            worst_state: None,
+            worst_plain: 0.0,
+            worst_plain_state: None,
+            plain_over_tolerance: 0,
+        }
+    }
+
+    /// Records one state. The plain metric is `max |g - r| / max |r|`; the asserted metric
+    /// divides by `max(max |r|, FLOOR * scale)` instead, where `scale` is the function's
+    /// largest reference magnitude over all states. The floor only matters where a whole
+    /// quantity nearly vanishes (e.g. every entry of `C` of the fcm model shares the factor
+    /// `0.066072 cos q2 + 0.055939`, zero at q2 = 2.5804): there the reference itself is only
+    /// accurate to about `eps * scale` in absolute terms (its `dM/dq` by dual numbers sums
+    /// terms of the size of `M`), and no `f64` evaluation can be accurate relative to the
+    /// vanishing value.
+    fn record(&mut self, generated: &[f64], reference: &[f64], scale: f64, tol: f64, s: &State<N>) {
+        let plain = rel_err(generated, reference);
+        let floored = rel_err(generated, reference) * max_abs(reference).max(1e-300)
+            / max_abs(reference).max(FLOOR * scale).max(1e-300);
+        let floored = if plain.is_finite() { floored } else { plain };
+        // (rel_err returns infinity, never NaN, for non-finite values)
+        if floored > self.worst || self.worst_state.is_none() {
+            self.worst = floored;
+            self.worst_state = Some(*s);
+        }
+        if plain > self.worst_plain || self.worst_plain_state.is_none() {
+            self.worst_plain = plain;
+            self.worst_plain_state = Some(*s);
+        }
+        if plain > tol {
+            self.plain_over_tolerance += 1;
+        }
+    }
+}
+
+/// Prints the error table of one model and asserts the tolerances, naming the worst state of
+/// every function that fails.
+fn report<const N: usize>(model: &str, e64: &[Errors<N>], e32: &[Errors<N>]) {
+    let mut table = format!(
+        "\ncrosscheck {model}: largest relative error over {STATES} states \
+         (asserted: floored at {FLOOR:e} x the largest magnitude; plain: max|g-r|/max|r|; \
+         n>tol: states whose plain error exceeds the tolerance)\n\
+         {:<34} {:>10} {:>10} {:>7} {:>10} {:>10} {:>7}\n",
+        "function", "f64", "f64 plain", "n>tol", "f32", "f32 plain", "n>tol"
+    );
+    for (name, (a, b)) in FUNCTIONS.iter().zip(e64.iter().zip(e32)) {
+        table += &format!(
+            "{name:<34} {:>10.3e} {:>10.3e} {:>7} {:>10.3e} {:>10.3e} {:>7}\n",
+            a.worst,
+            a.worst_plain,
+            a.plain_over_tolerance,
+            b.worst,
+            b.worst_plain,
+            b.plain_over_tolerance
+        );
+    }
+    println!("{table}");
+    let mut failures = Vec::new();
+    for (name, (a, b)) in FUNCTIONS.iter().zip(e64.iter().zip(e32)) {
+        for (kind, e, tol) in [("f64", a, TOL_F64), ("f32", b, TOL_F32)] {
+            if e.worst > tol {
+                failures.push(format!(
+                    "{model}::{name} ({kind}): relative error {:.3e} > {tol:e} at {:?}",
+                    e.worst, e.worst_state
+                ));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+macro_rules! crosscheck {
+    ($($model:ident),* $(,)?) => {$(
+        mod $model {
+            use super::common::{self, cast, dmatrix_rows, rows_f64, vec_f64, Rng, State};
+            use super::*;
+            use fcm_reference as reference;
+            use fcm_test_models::$model as generated;
+            use fcm_test_models::Real;
+
+            const NAME: &str = stringify!($model);
+            const N: usize = generated::DOF;
+
+            /// Every generated function on `s`, evaluated in `R`, flattened to `f64`.
+            fn evaluate<R: Real>(s: &State<N>) -> Vec<Vec<f64>> {
+                let (q, qd, qdd, f) = (cast::<R, N>(&s.q), cast(&s.qd), cast(&s.qdd), cast(&s.f));
+                let (m, c, g) = generated::mass_coriolis_gravity(&q, &qd);
+                let ct = generated::coriolis_torque(&q, &qd);
+                let gv = generated::gravity(&q);
+                let bias: [R; N] = std::array::from_fn(|i| ct[i] + gv[i]);
+                vec![
+                    rows_f64(&generated::mass_matrix(&q)),
+                    rows_f64(&generated::coriolis_matrix(&q, &qd)),
+                    vec_f64(&ct),
+                    vec_f64(&bias),
+                    vec_f64(&gv),
+                    vec_f64(&generated::potential_energy(&q)),
+                    rows_f64(&m),
+                    rows_f64(&c),
+                    vec_f64(&g),
+                    vec_f64(&generated::inverse_dynamics(&q, &qd, &qdd)),
+                    vec_f64(&generated::tool_position(&q)),
+                    vec_f64(&generated::tool_axis(&q)),
+                    rows_f64(&generated::tool_jacobian(&q)),
+                    vec_f64(&generated::tool_force_torque(&q, &f)),
+                ]
+            }
+
+            /// The reference values of the same quantities, in the same order.
+            fn expected(r: &reference::RefModel, s: &State<N>) -> Vec<Vec<f64>> {
+                let m = reference::crba(r, &s.q);
+                let c = reference::coriolis_matrix(r, &s.q, &s.qd);
+                let ct = &c * nalgebra::DVector::from_column_slice(&s.qd);
+                let g = reference::gravity(r, &s.q);
+                let bias = reference::rnea(r, &s.q, &s.qd, &[0.0; N]);
+                let jac = reference::tool_jacobian(r, &s.q);
+                vec![
+                    dmatrix_rows(&m),
+                    dmatrix_rows(&c),
+                    ct.as_slice().to_vec(),
+                    bias.as_slice().to_vec(),
+                    g.as_slice().to_vec(),
+                    vec![reference::potential_energy(r, &s.q)],
+                    dmatrix_rows(&m),
+                    dmatrix_rows(&c),
+                    g.as_slice().to_vec(),
+                    reference::rnea(r, &s.q, &s.qd, &s.qdd).as_slice().to_vec(),
+                    reference::tool_position(r, &s.q).as_slice().to_vec(),
+                    reference::tool_axis(r, &s.q).as_slice().to_vec(),
+                    dmatrix_rows(&jac),
+                    common::jacobian_transpose_times(&jac, &s.f).as_slice().to_vec(),
+                ]
+            }
+
+            fn states() -> Vec<State<N>> {
+                let mut rng = Rng::new(0x5EED_C805_5C4E_C4ED, NAME);
+                (0..STATES)
+                    .map(|_| {
+                        State::sample(
+                            &mut rng,
+                            &generated::JOINT_LIMITS,
+                            &generated::JOINT_IS_REVOLUTE,
+                        )
+                    })
+                    .collect()
+            }
+
+            #[test]
+            fn model_file_matches_generated_constants() {
+                let chain = common::chain(NAME);
+                assert_eq!(chain.dof(), N, "{NAME}: DOF");
+                assert_eq!(generated::MODEL_NAME, NAME);
+                for (i, joint) in chain.joints.iter().enumerate() {
+                    assert_eq!(joint.limits, generated::JOINT_LIMITS[i], "{NAME}: limits of joint {i}");
+                    assert_eq!(
+                        joint.kind == fcm_symbolic::JointKind::Revolute,
+                        generated::JOINT_IS_REVOLUTE[i],
+                        "{NAME}: kind of joint {i}"
+                    );
+                }
+            }
+
+            #[test]
+            fn generated_code_matches_reference() {
+                let r = common::reference(NAME);
+                let states = states();
+                // the largest magnitude of every quantity over all states
+                let mut scale = vec![0.0f64; FUNCTIONS.len()];
+                for s in &states {
+                    for (k, e) in expected(&r, s).iter().enumerate() {
+                        scale[k] = scale[k].max(max_abs(e));
+                    }
+                }
+                let mut e64: Vec<Errors<N>> = FUNCTIONS.iter().map(|_| Errors::new()).collect();
+                let mut e32 = e64.clone();
+                for s in &states {
+                    let reference = expected(&r, s);
+                    for (k, (g, e)) in evaluate::<f64>(s).iter().zip(&reference).enumerate() {
+                        e64[k].record(g, e, scale[k], TOL_F64, s);
+                    }
+                    // f32: the same inputs rounded to f32, so only the arithmetic differs
+                    let s32 = s.rounded_to_f32();
+                    let reference = expected(&r, &s32);
+                    for (k, (g, e)) in evaluate::<f32>(&s32).iter().zip(&reference).enumerate() {
+                        e32[k].record(g, e, scale[k], TOL_F32, &s32);
+                    }
+                }
+                report(NAME, &e64, &e32);
+            }
+
+            #[test]
+            fn mass_matrix_is_exactly_symmetric() {
+                fn check<R: Real>(s: &State<N>) {
+                    let q = cast::<R, N>(&s.q);
+                    let qd = cast::<R, N>(&s.qd);
+                    let from_mcg = generated::mass_coriolis_gravity(&q, &qd).0;
+                    for (which, m) in [("mass_matrix", generated::mass_matrix(&q)), ("mass_coriolis_gravity.M", from_mcg)] {
+                        for i in 0..N {
+                            for j in 0..i {
+                                let (a, b) = (m[i][j].to_f64(), m[j][i].to_f64());
+                                assert_eq!(
+                                    a.to_bits(),
+                                    b.to_bits(),
+                                    "{NAME}::{which} ({}): M[{i}][{j}] = {a:e} but M[{j}][{i}] = {b:e} at {s:?}",
+                                    std::any::type_name::<R>()
+                                );
+                            }
+                        }
+                    }
+                }
+                for s in &states() {
+                    check::<f64>(s);
+                    check::<f32>(&s.rounded_to_f32());
+                }
+            }
+
+            #[test]
+            fn functions_are_pure() {
+                fn check<R: Real>(s: &State<N>) {
+                    let first = evaluate::<R>(s);
+                    // interleave other evaluations, then repeat
+                    let _ = evaluate::<R>(&State { q: s.qd, ..*s });
+                    let again = evaluate::<R>(s);
+                    for (k, (a, b)) in first.iter().zip(&again).enumerate() {
+                        assert_eq!(
+                            common::bits(a),
+                            common::bits(b),
+                            "{NAME}::{} ({}) is not deterministic at {s:?}",
+                            FUNCTIONS[k],
+                            std::any::type_name::<R>()
+                        );
+                    }
+                }
+                for s in states().iter().take(200) {
+                    check::<f64>(s);
+                    check::<f32>(&s.rounded_to_f32());
+                }
+            }
+        }
+    )*};
+}
+
+crosscheck!(fcm, rrr_modified, stanford_like);
