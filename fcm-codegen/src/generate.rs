@@ -114,6 +114,19 @@ pub fn functions(d: &Derivation) -> Vec<Function> {
             outputs: mcg,
         },
         Function {
+            name: "mass_matrix_and_bias".into(),
+            doc: "`(M(q), C(q, qd) qd + G(q))` in one call: what forward dynamics and \
+                  computed-torque control need."
+                .into(),
+            args: vec![q.clone(), qd.clone()],
+            shape: Shape::Tuple(vec![Shape::Matrix(n, n), Shape::Vector(n)]),
+            outputs: {
+                let mut v = flat(&d.mass_matrix);
+                v.extend(d.bias.iter().copied());
+                v
+            },
+        },
+        Function {
             name: "inverse_dynamics".into(),
             doc: "Joint torques `tau = M(q) qdd + C(q, qd) qd + G(q)`, fused.".into(),
             args: vec![q.clone(), qd.clone(), qdd.clone()],

@@ -86,6 +86,8 @@ pub struct Derivation {
     pub coriolis_torque: Vec<Id>,
     /// Gravity torques `G(q) = dP/dq`.
     pub gravity: Vec<Id>,
+    /// The bias torques `C(q, qd) qd + G(q)` (Pinocchio's non-linear effects).
+    pub bias: Vec<Id>,
     /// Potential energy `P(q)`.
     pub potential_energy: Id,
     /// `tau = M(q) qdd + C(q, qd) qd + G(q)`.
@@ -521,6 +523,12 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
     fold_vec(&mut b, &mut tool_position);
     fold_vec(&mut b, &mut tool_axis);
     let potential_energy = b.fold_angles(potential_energy);
+    let bias: Vec<Id> = (0..n)
+        .map(|k| {
+            let x = b.ar.add(coriolis_torque[k], gravity[k]);
+            b.s(x)
+        })
+        .collect();
     for (r, p) in frames.iter_mut() {
         for row in r.iter_mut() {
             fold_vec(&mut b, row);
@@ -548,6 +556,7 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
         coriolis_matrix,
         coriolis_torque,
         gravity,
+        bias,
         potential_energy,
         inverse_dynamics,
         tool_position,
