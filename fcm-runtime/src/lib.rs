@@ -20,6 +20,9 @@
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
 
+pub mod control;
+pub mod dynamics;
+pub mod integrate;
 pub mod real;
 
 pub use real::Real;

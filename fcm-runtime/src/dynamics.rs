@@ -1,0 +1,82 @@
+//! Forward dynamics of the generated model: `qdd = M(q)^-1 (tau - C(q, qd) qd - G(q))`.
+
+use crate::model::{self, DOF};
+use crate::Real;
+
+/// Solves `m x = b` for a symmetric positive definite `m` by Cholesky decomposition;
+/// `None` if `m` is not positive definite (or not finite).
+#[must_use]
+pub fn solve_spd<R: Real, const N: usize>(m: &[[R; N]; N], b: &[R; N]) -> Option<[R; N]> {
+    // lower-triangular factor, row by row
+    let mut l = [[R::ZERO; N]; N];
+    for i in 0..N {
+        for j in 0..=i {
+            let mut sum = m[i][j];
+            for k in 0..j {
+                sum -= l[i][k] * l[j][k];
+            }
+            if i == j {
+                // `!(sum > 0)` also rejects NaN
+                if !(sum > R::ZERO) {
+                    return None;
+                }
+                l[i][i] = sum.sqrt();
+            } else {
+                l[i][j] = sum / l[j][j];
+            }
+        }
+    }
+    let mut y = [R::ZERO; N];
+    for i in 0..N {
+        let mut sum = b[i];
+        for k in 0..i {
+            sum -= l[i][k] * y[k];
+        }
+        y[i] = sum / l[i][i];
+    }
+    let mut x = [R::ZERO; N];
+    for i in (0..N).rev() {
+        let mut sum = y[i];
+        for k in i + 1..N {
+            sum -= l[k][i] * x[k];
+        }
+        x[i] = sum / l[i][i];
+    }
+    Some(x)
+}
+
+/// Joint accelerations under the joint torques `tau` (which include any external
+/// torques); `None` if `M(q)` is not positive definite (it is, for any valid model).
+#[must_use]
+pub fn forward_dynamics<R: Real>(q: &[R; DOF], qd: &[R; DOF], tau: &[R; DOF]) -> Option<[R; DOF]> {
+    let (m, bias) = model::mass_matrix_and_bias(q, qd);
+    let rhs: [R; DOF] = core::array::from_fn(|i| tau[i] - bias[i]);
+    solve_spd(&m, &rhs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn solves_and_rejects() {
+        let m = [[4.0, 2.0], [2.0, 3.0]];
+        let x = solve_spd(&m, &[2.0, 1.0]).unwrap();
+        assert!((4.0 * x[0] + 2.0 * x[1] - 2.0_f64).abs() < 1e-15);
+        assert!((2.0 * x[0] + 3.0 * x[1] - 1.0_f64).abs() < 1e-15);
+        assert!(solve_spd(&[[1.0, 2.0], [2.0, 1.0]], &[1.0, 1.0]).is_none());
+        assert!(solve_spd(&[[f64::NAN, 0.0], [0.0, 1.0]], &[1.0, 1.0]).is_none());
+    }
+
+    #[test]
+    fn inverts_inverse_dynamics() {
+        let q = [0.3, -0.7];
+        let qd = [1.1, -0.4];
+        let qdd = [2.0, -3.0];
+        let tau = model::inverse_dynamics(&q, &qd, &qdd);
+        let back = forward_dynamics(&q, &qd, &tau).unwrap();
+        for i in 0..DOF {
+            assert!((back[i] - qdd[i]).abs() < 1e-12, "{back:?}");
+        }
+    }
+}
