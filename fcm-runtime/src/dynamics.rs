@@ -5,6 +5,8 @@ use crate::Real;
 
 /// Solves `m x = b` for a symmetric positive definite `m` by Cholesky decomposition;
 /// `None` if `m` is not positive definite (or not finite).
+// Index loops mirror the textbook algorithm; `!(sum > 0)` deliberately rejects NaN too.
+#[allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 #[must_use]
 pub fn solve_spd<R: Real, const N: usize>(m: &[[R; N]; N], b: &[R; N]) -> Option<[R; N]> {
     // lower-triangular factor, row by row
