@@ -159,9 +159,24 @@ pub fn functions(d: &Derivation) -> Vec<Function> {
             doc: "Joint torques `J(q)^T f` of a force `f` (base frame, N) applied at the \
                   tool point."
                 .into(),
-            args: vec![q, f],
+            args: vec![q.clone(), f],
             shape: Shape::Vector(n),
             outputs: d.tool_force_torque.clone(),
+        },
+        Function {
+            name: "com_force_torque".into(),
+            doc: "Joint torques `sum_k Jv_k(q)^T f_k` of one force per link (base frame, N), \
+                  `f[k]` applied at link `k`'s centre of mass."
+                .into(),
+            args: vec![
+                q,
+                Arg {
+                    name: "f".into(),
+                    symbols: s.link_forces.iter().flatten().copied().collect(),
+                },
+            ],
+            shape: Shape::Vector(n),
+            outputs: d.com_force_torque.clone(),
         },
     ]
 }

@@ -65,6 +65,8 @@ pub struct Symbols {
     pub qdd: Vec<Var>,
     /// The force `fx, fy, fz` (base frame) applied at the tool point.
     pub force: [Var; 3],
+    /// Per link `k`, a force `fkx, fky, fkz` (base frame) applied at its centre of mass.
+    pub link_forces: Vec<[Var; 3]>,
     /// Symbolic parameters and their values (empty with [`Parameters::Numeric`]).
     pub parameters: Vec<(Var, Number)>,
 }
@@ -100,6 +102,8 @@ pub struct Derivation {
     pub tool_jacobian: Vec<Vec<Id>>,
     /// Joint torques `J^T f` of the force `f` at the tool point.
     pub tool_force_torque: Vec<Id>,
+    /// Joint torques `sum_k Jv_k^T f_k` of one force per link at its centre of mass.
+    pub com_force_torque: Vec<Id>,
     /// Pose of every link frame in the base frame: rotation rows and origin.
     pub link_frames: Vec<([[Id; 3]; 3], [Id; 3])>,
 }
@@ -330,6 +334,7 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
         .map(|j| j.kind == JointKind::Revolute)
         .collect();
     let mut com_world: Vec<V3> = Vec::with_capacity(n);
+    let mut com_jacobians: Vec<Vec<V3>> = Vec::with_capacity(n);
     let mut mass_matrix = vec![vec![zero; n]; n];
     for (i, link) in chain.links.iter().enumerate() {
         let k = i + 1;
@@ -368,6 +373,7 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
             }
         }
         let iw: Vec<V3> = jw.iter().map(|&w| b.mat_vec(&inertia, w)).collect();
+        com_jacobians.push(jv.clone());
         for r0 in 0..=i {
             for c0 in r0..=i {
                 let lin = b.dot(jv[r0], jv[c0]);
@@ -494,6 +500,23 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
         })
         .collect();
 
+    // torques of one force per link, applied at its centre of mass
+    let link_forces: Vec<[Var; 3]> = (1..=n)
+        .map(|k| ["x", "y", "z"].map(|c| b.ar.symbol(&format!("f{k}{c}"), VarKind::Rate)))
+        .collect();
+    let mut com_force_torque: Vec<Id> = Vec::with_capacity(n);
+    for j in 0..n {
+        let mut terms = Vec::new();
+        for (i, jv) in com_jacobians.iter().enumerate() {
+            if let Some(col) = jv.get(j) {
+                let fi = link_forces[i].map(|v| b.ar.var(v));
+                terms.push(b.dot(*col, fi));
+            }
+        }
+        let x = b.ar.sum(&terms);
+        com_force_torque.push(b.s(x));
+    }
+
     // constant angles that are not multiples of 90 degrees become numbers only now
     let mut fold = |m: &mut Vec<Vec<Id>>| {
         for row in m.iter_mut() {
@@ -520,6 +543,7 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
     fold_vec(&mut b, &mut gravity);
     fold_vec(&mut b, &mut inverse_dynamics);
     fold_vec(&mut b, &mut tool_force_torque);
+    fold_vec(&mut b, &mut com_force_torque);
     fold_vec(&mut b, &mut tool_position);
     fold_vec(&mut b, &mut tool_axis);
     let potential_energy = b.fold_angles(potential_energy);
@@ -548,6 +572,7 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
             qd,
             qdd,
             force,
+            link_forces,
             parameters: b.params,
         },
         arena: b.ar,
@@ -563,6 +588,7 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
         tool_axis,
         tool_jacobian,
         tool_force_torque,
+        com_force_torque,
         link_frames: frames,
     }
 }
