@@ -22,6 +22,11 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Simulate the paper's experiments (PD and SMC, without and with the jet): CSV, plots,
+    /// a summary against the paper's numbers.
+    Simulate(crate::sim::SimulateArgs),
+    /// Report where the paper's appendix disagrees with the derived equations.
+    Errata(crate::errata::ErrataArgs),
     /// Print the derived equations: M(q), C(q, qd), G(q), tau, tool kinematics.
     Derive {
         /// The model file.
@@ -102,6 +107,8 @@ fn state(name: &str, v: Vec<f64>, n: usize) -> Result<Vec<f64>, Failure> {
 /// Runs one command, returning what to print on stdout.
 pub fn run(cli: Cli) -> Result<String, Failure> {
     match cli.command {
+        Command::Simulate(args) => crate::sim::run(args),
+        Command::Errata(args) => crate::errata::run(args),
         Command::Derive {
             model,
             format,

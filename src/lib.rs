@@ -8,4 +8,6 @@
 
 pub mod cli;
 pub mod equations;
+pub mod errata;
 pub mod evaluate;
+pub mod sim;
