@@ -1,5 +1,7 @@
 //! The simulator: the paper's experiments on the generated model (`fcm simulate`).
 
+pub mod plot;
+pub mod summary;
 pub mod trace;
 
 use crate::cli::Failure;
