@@ -464,6 +464,17 @@ impl Loader<'_> {
         })
     }
 
+    fn boolean(&self, v: &Value<'_>, field: &str) -> Result<bool> {
+        match v.get_ref() {
+            DeValue::Boolean(b) => Ok(*b),
+            other => Err(self.error(
+                v.span(),
+                field,
+                format!("expected true or false, found {}", type_name(other)),
+            )),
+        }
+    }
+
     fn string<'a>(&self, v: &'a Value<'_>, field: &str) -> Result<&'a str> {
         match v.get_ref() {
             DeValue::String(s) => Ok(s.as_ref()),
@@ -824,7 +835,20 @@ impl Loader<'_> {
 
     fn link(&mut self, v: &Value<'_>, i: usize) -> Result<Link> {
         let t = self.table(v, format!("links[{i}]"))?;
-        self.check_keys(&t, &["name", "mass", "com", "inertia"])?;
+        self.check_keys(
+            &t,
+            &[
+                "name",
+                "mass",
+                "com",
+                "inertia",
+                "accept_infeasible_inertia",
+            ],
+        )?;
+        let accept_infeasible = match self.optional(&t, "accept_infeasible_inertia") {
+            Some((v, f)) => self.boolean(v, &f)?,
+            None => false,
+        };
         let name = match self.optional(&t, "name") {
             Some((v, f)) => self.string(v, &f)?.to_string(),
             None => format!("link{}", i + 1),
@@ -853,7 +877,19 @@ impl Loader<'_> {
         }
         let [ixx, iyy, izz, ixy, ixz, iyz] = c;
         let inertia = [[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]];
-        self.check_inertia(&inertia, &it, &spans)?;
+        if let Err(e) = self.check_inertia(&inertia, &it, &spans) {
+            // A published model may keep moments no rigid body has (it must still be
+            // positive semi-definite); the file says so explicitly and gets a warning.
+            let infeasible = e.message.contains("triangle inequality");
+            if !(accept_infeasible && infeasible) {
+                return Err(e);
+            }
+            self.warn(
+                e.span.clone().unwrap_or(it.span.clone()),
+                &e.field,
+                format!("{} (accepted: accept_infeasible_inertia = true)", e.message),
+            );
+        }
 
         let any_inertia = c.iter().any(|x| !x.is_zero());
         if mass.is_zero() && any_inertia {
