@@ -88,12 +88,25 @@ pub fn text(d: &Derivation, header: &str) -> String {
     let _ = writeln!(out, "# sK = sin(qK), cK = cos(qK); SI units");
     for (title, group) in entries(d) {
         let _ = writeln!(out, "\n# {title}");
+        let mut rest: Vec<Entry> = Vec::new();
         for e in group {
-            let body = match expanded(&mut arena, &mut simp, e.id) {
-                Some(p) => format_poly(&arena, &p),
-                None => arena.display_short(e.id).to_string(),
-            };
-            let _ = writeln!(out, "{} = {}", e.name, body);
+            match expanded(&mut arena, &mut simp, e.id) {
+                Some(p) => {
+                    let _ = writeln!(out, "{} = {}", e.name, format_poly(&arena, &p));
+                }
+                None => rest.push(e),
+            }
+        }
+        // entries too large to expand: shared subexpressions named once per group
+        if !rest.is_empty() {
+            let ids: Vec<Id> = rest.iter().map(|e| e.id).collect();
+            let (defs, bodies) = arena.format_shared(&ids);
+            for (name, body) in defs {
+                let _ = writeln!(out, "  {name} = {body}");
+            }
+            for (e, body) in rest.iter().zip(bodies) {
+                let _ = writeln!(out, "{} = {}", e.name, body);
+            }
         }
     }
     out

@@ -17,7 +17,7 @@ const TOL_F64: f64 = 1e-12;
 const TOL_F32: f64 = 1e-4;
 
 /// The functions compared, in the order of the `evaluate` and `reference` vectors.
-const FUNCTIONS: [&str; 14] = [
+const FUNCTIONS: [&str; 16] = [
     "mass_matrix",
     "coriolis_matrix",
     "coriolis_torque",
@@ -32,6 +32,8 @@ const FUNCTIONS: [&str; 14] = [
     "tool_axis",
     "tool_jacobian",
     "tool_force_torque",
+    "mass_matrix_and_bias.M",
+    "mass_matrix_and_bias.bias (rnea)",
 ];
 
 /// Quantities more than this factor smaller than their largest magnitude over all sampled
@@ -162,6 +164,8 @@ macro_rules! crosscheck {
                     vec_f64(&generated::tool_axis(&q)),
                     rows_f64(&generated::tool_jacobian(&q)),
                     vec_f64(&generated::tool_force_torque(&q, &f)),
+                    rows_f64(&generated::mass_matrix_and_bias(&q, &qd).0),
+                    vec_f64(&generated::mass_matrix_and_bias(&q, &qd).1),
                 ]
             }
 
@@ -188,6 +192,8 @@ macro_rules! crosscheck {
                     reference::tool_axis(r, &s.q).as_slice().to_vec(),
                     dmatrix_rows(&jac),
                     common::jacobian_transpose_times(&jac, &s.f).as_slice().to_vec(),
+                    dmatrix_rows(&m),
+                    bias.as_slice().to_vec(),
                 ]
             }
 
@@ -208,7 +214,7 @@ macro_rules! crosscheck {
             fn model_file_matches_generated_constants() {
                 let chain = common::chain(NAME);
                 assert_eq!(chain.dof(), N, "{NAME}: DOF");
-                assert_eq!(generated::MODEL_NAME, NAME);
+                assert_eq!(generated::MODEL_NAME, chain.name, "{NAME}: model name");
                 for (i, joint) in chain.joints.iter().enumerate() {
                     assert_eq!(joint.limits, generated::JOINT_LIMITS[i], "{NAME}: limits of joint {i}");
                     assert_eq!(
@@ -299,4 +305,13 @@ macro_rules! crosscheck {
     )*};
 }
 
-crosscheck!(fcm, rrr_modified, stanford_like);
+crosscheck!(
+    fcm,
+    rrr_modified,
+    stanford_like,
+    puma560,
+    panda,
+    fcm_recursive,
+    rrr_modified_recursive,
+    stanford_like_recursive
+);

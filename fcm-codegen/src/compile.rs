@@ -65,6 +65,7 @@ pub struct Config {
     model: PathBuf,
     out_dir: Option<PathBuf>,
     file_name: String,
+    options: DeriveOptions,
 }
 
 impl Default for Config {
@@ -80,7 +81,14 @@ impl Config {
             model: PathBuf::from("models/fcm.toml"),
             out_dir: None,
             file_name: "fcm_model.rs".to_string(),
+            options: DeriveOptions::default(),
         }
+    }
+
+    /// The derivation's formulation (default [`fcm_symbolic::Method::Auto`]).
+    pub fn method(mut self, method: fcm_symbolic::Method) -> Config {
+        self.options.method = method;
+        self
     }
 
     /// The model file.
@@ -108,7 +116,7 @@ impl Config {
             .model
             .file_name()
             .map_or_else(|| "model".to_string(), |n| n.to_string_lossy().into_owned());
-        let code = generate_model(&model, &label);
+        let code = generate_model_with(&model, &label, &self.options);
         Ok((model, code))
     }
 
@@ -160,7 +168,12 @@ pub fn module_info(model: &Model, source: &str) -> ModuleInfo {
 
 /// Derives and emits a loaded model; `source` names it in the header.
 pub fn generate_model(model: &Model, source: &str) -> GeneratedCode {
-    let d = derive(&model.chain, &DeriveOptions::default());
+    generate_model_with(model, source, &DeriveOptions::default())
+}
+
+/// [`generate_model`] with explicit derivation options.
+pub fn generate_model_with(model: &Model, source: &str, options: &DeriveOptions) -> GeneratedCode {
+    let d = derive(&model.chain, options);
     generate(&d, &module_info(model, source))
 }
 

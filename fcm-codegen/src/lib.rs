@@ -31,4 +31,4 @@ pub mod lower;
 pub mod model;
 pub mod units;
 
-pub use compile::{generate_model, write_if_changed, Compiled, Config, Error};
+pub use compile::{generate_model, generate_model_with, write_if_changed, Compiled, Config, Error};

@@ -94,6 +94,7 @@ pub struct Arena {
     symbols: Vec<Symbol>,
     symbol_index: HashMap<String, Var>,
     diff_memo: HashMap<(Id, Var), Id>,
+    opaque: std::collections::HashSet<Id>,
 }
 
 impl Arena {
@@ -130,6 +131,17 @@ impl Arena {
         self.nodes.push(node.clone());
         self.index.insert(node, id);
         id
+    }
+
+    /// Marks a sum or product as opaque: later sums and products keep it as one term or
+    /// factor instead of flattening it into themselves. (A shared temporary stays shared.)
+    pub fn mark_opaque(&mut self, id: Id) {
+        self.opaque.insert(id);
+    }
+
+    /// `true` if `id` was marked with [`Arena::mark_opaque`].
+    pub fn is_opaque(&self, id: Id) -> bool {
+        self.opaque.contains(&id)
     }
 
     /// Looks a node up without creating it.
@@ -272,6 +284,11 @@ impl Arena {
         if k.is_zero() {
             return;
         }
+        if self.opaque.contains(&t) {
+            let e = acc.entry(t).or_insert(Number::ZERO);
+            *e = e.add(k);
+            return;
+        }
         match self.node(t).clone() {
             Node::Num(n) => *constant = constant.add(n.mul(k)),
             Node::Sum(c, ts) => {
@@ -326,6 +343,10 @@ impl Arena {
         coeff: &mut Number,
         acc: &mut BTreeMap<Id, i32>,
     ) {
+        if self.opaque.contains(&f) {
+            *acc.entry(f).or_insert(0) += exp;
+            return;
+        }
         match self.node(f).clone() {
             Node::Num(n) => {
                 // 0^-k never arises from the derivation; treat it as 0 to stay total.
@@ -620,6 +641,7 @@ impl Arena {
             arena: self,
             id,
             short_trig: false,
+            names: None,
         }
     }
 
@@ -629,7 +651,77 @@ impl Arena {
             arena: self,
             id,
             short_trig: true,
+            names: None,
         }
+    }
+
+    /// Renders `roots` without expanding shared subexpressions: every sum or product that
+    /// occurs more than once gets a name `x1, x2, ...` (numbered in order of first use) and
+    /// one definition line. Returns `(definitions, roots)`; short trigonometric names.
+    pub fn format_shared(&self, roots: &[Id]) -> (Vec<(String, String)>, Vec<String>) {
+        // count uses of each node among the roots' DAG
+        let max = roots.iter().map(|r| r.index() + 1).max().unwrap_or(0);
+        let mut uses = vec![0u32; max];
+        let mut seen = vec![false; max];
+        let mut stack: Vec<Id> = roots.to_vec();
+        while let Some(x) = stack.pop() {
+            if std::mem::replace(&mut seen[x.index()], true) {
+                continue;
+            }
+            for c in self.node(x).children() {
+                uses[c.index()] += 1;
+                stack.push(c);
+            }
+        }
+        for r in roots {
+            uses[r.index()] += 1;
+        }
+        let shared = |x: Id| {
+            uses[x.index()] >= 2 && matches!(self.node(x), Node::Sum(..) | Node::Product(..))
+        };
+        // name shared nodes in post-order of first use (operands first)
+        let mut names: HashMap<Id, String> = HashMap::new();
+        let mut order: Vec<Id> = Vec::new();
+        let mut done = vec![false; max];
+        for &r in roots {
+            let mut st: Vec<(Id, bool)> = vec![(r, false)];
+            while let Some((x, expanded)) = st.pop() {
+                if done[x.index()] {
+                    continue;
+                }
+                if expanded {
+                    done[x.index()] = true;
+                    if shared(x) && !roots.contains(&x) {
+                        order.push(x);
+                    }
+                    continue;
+                }
+                st.push((x, true));
+                for c in self.node(x).children().into_iter().rev() {
+                    if !done[c.index()] {
+                        st.push((c, false));
+                    }
+                }
+            }
+        }
+        for (k, &x) in order.iter().enumerate() {
+            names.insert(x, format!("x{}", k + 1));
+        }
+        let render = |id: Id| {
+            Display {
+                arena: self,
+                id,
+                short_trig: true,
+                names: Some(&names),
+            }
+            .to_string()
+        };
+        let defs = order
+            .iter()
+            .map(|&x| (names[&x].clone(), render(x)))
+            .collect();
+        let outs = roots.iter().map(|&r| render(r)).collect();
+        (defs, outs)
     }
 }
 
@@ -655,6 +747,7 @@ pub struct Display<'a> {
     arena: &'a Arena,
     id: Id,
     short_trig: bool,
+    names: Option<&'a HashMap<Id, String>>,
 }
 
 impl Display<'_> {
@@ -668,6 +761,11 @@ impl Display<'_> {
 
     fn write(&self, f: &mut fmt::Formatter<'_>, id: Id, parent_prec: u8) -> fmt::Result {
         let a = self.arena;
+        if id != self.id {
+            if let Some(name) = self.names.and_then(|n| n.get(&id)) {
+                return write!(f, "{name}");
+            }
+        }
         match a.node(id) {
             Node::Num(n) => {
                 if n.is_negative() && parent_prec > 0 {

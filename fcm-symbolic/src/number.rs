@@ -360,24 +360,53 @@ impl fmt::Display for Number {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Number::Rational(r) if r.den == 1 => write!(f, "{}", r.num),
-            Number::Rational(r) => {
-                // Prefer a short decimal when the rational is a terminating decimal.
-                let mut d = r.den;
-                while d % 2 == 0 {
-                    d /= 2;
-                }
-                while d % 5 == 0 {
-                    d /= 5;
-                }
-                if d == 1 && r.den <= 1_000_000_000_000 {
-                    write!(f, "{}", r.to_f64())
-                } else {
-                    write!(f, "{}/{}", r.num, r.den)
-                }
-            }
+            Number::Rational(r) => match exact_decimal(*r) {
+                Some(text) => write!(f, "{text}"),
+                None => write!(f, "{}/{}", r.num, r.den),
+            },
             Number::Float(x) => write!(f, "{x:?}"),
         }
     }
+}
+
+/// The exact decimal expansion of a rational whose denominator has no prime factor other
+/// than 2 and 5 (`6889/25000` is `0.27556`); `None` otherwise or on overflow.
+fn exact_decimal(r: Rational) -> Option<String> {
+    let (mut twos, mut fives, mut d) = (0u32, 0u32, r.den);
+    while d % 2 == 0 {
+        d /= 2;
+        twos += 1;
+    }
+    while d % 5 == 0 {
+        d /= 5;
+        fives += 1;
+    }
+    if d != 1 {
+        return None;
+    }
+    let k = twos.max(fives);
+    // num / den = num * (10^k / den) / 10^k
+    let scale = 10i128.checked_pow(k)? / r.den;
+    let digits = r.num.checked_mul(scale)?.unsigned_abs().to_string();
+    let k = k as usize;
+    let (int, frac) = if digits.len() > k {
+        (
+            digits[..digits.len() - k].to_string(),
+            digits[digits.len() - k..].to_string(),
+        )
+    } else {
+        (
+            "0".to_string(),
+            format!("{}{digits}", "0".repeat(k - digits.len())),
+        )
+    };
+    let frac = frac.trim_end_matches('0');
+    let sign = if r.num < 0 { "-" } else { "" };
+    Some(if frac.is_empty() {
+        format!("{sign}{int}")
+    } else {
+        format!("{sign}{int}.{frac}")
+    })
 }
 
 #[cfg(test)]
@@ -418,5 +447,10 @@ mod tests {
         );
         assert_eq!(Number::ratio(1, 3).to_string(), "1/3");
         assert_eq!(Number::int(-2).to_string(), "-2");
+        assert_eq!(Number::ratio(-1, 8).to_string(), "-0.125");
+        assert_eq!(
+            Number::ratio(164448757736927, 100000000000000000).to_string(),
+            "0.00164448757736927"
+        );
     }
 }

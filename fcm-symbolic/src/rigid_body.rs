@@ -30,6 +30,21 @@ pub enum Parameters {
     Symbolic,
 }
 
+/// How `M` and the inverse dynamics are formed. Both give the same functions; they differ
+/// in the size of the generated code and in derivation time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// `M = sum_i m_i Jv_i^T Jv_i + Jw_i^T R_i I_i R_i^T Jw_i`, fully expanded (within the
+    /// budget) and `tau = M qdd + C qd + G`: the shortest closed forms for short chains.
+    Lagrangian,
+    /// Composite-rigid-body `M` and recursive Newton-Euler `tau` over symbols, every
+    /// intermediate quantity a shared temporary: for long chains.
+    Recursive,
+    /// `Lagrangian` up to 4 joints, `Recursive` beyond (where it gives the smaller code
+    /// and the faster derivation on the models shipped).
+    Auto,
+}
+
 /// Options of [`derive`].
 #[derive(Clone, Copy, Debug)]
 pub struct DeriveOptions {
@@ -37,6 +52,8 @@ pub struct DeriveOptions {
     pub parameters: Parameters,
     /// Expansion budget of the simplifier (terms per subexpression).
     pub budget: usize,
+    /// Which formulation derives `M` and `tau`.
+    pub method: Method,
     /// Replace the symbols of constant angles that are not multiples of 90 degrees
     /// (`theta3`, `alpha2`, ...) by their values at the end (default). Without folding, the
     /// results hold exactly as identities in those symbols, which is what exact checks such
@@ -49,6 +66,7 @@ impl Default for DeriveOptions {
         DeriveOptions {
             parameters: Parameters::Numeric,
             budget: 256,
+            method: Method::Auto,
             fold_angles: true,
         }
     }
@@ -246,6 +264,11 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
 
     let zero = b.ar.int(0);
     let one = b.ar.int(1);
+    let lagrangian = match options.method {
+        Method::Lagrangian => true,
+        Method::Recursive => false,
+        Method::Auto => n <= 4,
+    };
 
     // ---- kinematics: world pose of every link frame, joint axes and origins
     let mut rot: M3 = [[one, zero, zero], [zero, one, zero], [zero, zero, one]];
@@ -372,8 +395,11 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
                 jw.push([zero; 3]);
             }
         }
-        let iw: Vec<V3> = jw.iter().map(|&w| b.mat_vec(&inertia, w)).collect();
         com_jacobians.push(jv.clone());
+        if !lagrangian {
+            continue;
+        }
+        let iw: Vec<V3> = jw.iter().map(|&w| b.mat_vec(&inertia, w)).collect();
         for r0 in 0..=i {
             for c0 in r0..=i {
                 let lin = b.dot(jv[r0], jv[c0]);
@@ -390,6 +416,10 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
             mass_matrix[r0][c0] = x;
             mass_matrix[c0][r0] = x;
         }
+    }
+    let frames_j = (!lagrangian).then(|| joint_frames(&mut b, chain, &q));
+    if let Some(jf) = &frames_j {
+        mass_matrix = crba(&mut b, jf);
     }
 
     // ---- Coriolis matrix from the Christoffel symbols
@@ -455,7 +485,7 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
         .collect();
 
     // ---- inverse dynamics
-    let inverse_dynamics: Vec<Id> = (0..n)
+    let mut inverse_dynamics: Vec<Id> = (0..n)
         .map(|k| {
             let mut t: Vec<Id> = (0..n)
                 .map(|j| b.ar.mul(mass_matrix[k][j], qdd_ids[j]))
@@ -466,6 +496,13 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
             b.s(x)
         })
         .collect();
+
+    let mut recursive_bias = None;
+    if let Some(jf) = &frames_j {
+        inverse_dynamics = rnea(&mut b, jf, gravity_vec, &qd_ids, &qdd_ids);
+        let zeros = vec![zero; n];
+        recursive_bias = Some(rnea(&mut b, jf, gravity_vec, &qd_ids, &zeros));
+    }
 
     // ---- tool
     let tool = &chain.tool;
@@ -535,7 +572,6 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
     };
     let mut coriolis_torque = coriolis_torque;
     let mut gravity = gravity;
-    let mut inverse_dynamics = inverse_dynamics;
     let mut tool_force_torque = tool_force_torque;
     let mut tool_position = tool_position;
     let mut tool_axis = tool_axis;
@@ -547,12 +583,15 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
     fold_vec(&mut b, &mut tool_position);
     fold_vec(&mut b, &mut tool_axis);
     let potential_energy = b.fold_angles(potential_energy);
-    let bias: Vec<Id> = (0..n)
-        .map(|k| {
-            let x = b.ar.add(coriolis_torque[k], gravity[k]);
-            b.s(x)
-        })
-        .collect();
+    let bias: Vec<Id> = match recursive_bias {
+        Some(v) => v.into_iter().map(|x| b.fold_angles(x)).collect(),
+        None => (0..n)
+            .map(|k| {
+                let x = b.ar.add(coriolis_torque[k], gravity[k]);
+                b.s(x)
+            })
+            .collect(),
+    };
     for (r, p) in frames.iter_mut() {
         for row in r.iter_mut() {
             fold_vec(&mut b, row);
@@ -641,4 +680,335 @@ impl Derivation {
         };
         self.arena.eval(roots, &value)
     }
+}
+
+// ------------------------------------------------------------------------------------------
+// Recursive algorithms over symbols (composite rigid body for M, Newton-Euler for tau), in
+// joint frames: frame i has its z axis along joint i's axis and its origin on it. Every
+// intermediate vector is frozen into a shared temporary (SYMORO's customised approach), so
+// the equations grow with the chain instead of exploding.
+
+/// The inertial data of one link about its joint frame's origin.
+struct JointFrameBody {
+    mass: Id,
+    /// First moment `m r` (r: centre of mass in the joint frame).
+    first_moment: V3,
+    /// Rotational inertia about the joint frame's origin.
+    inertia: M3,
+}
+
+/// Constant transform from joint frame `i-1` to the frame in which joint `i` turns:
+/// `Rx(alpha_c) Tx(a_c)`, then `Rz(theta) Tz(d)`.
+struct JointFrames {
+    /// Rotation of joint frame `i` in joint frame `i-1`.
+    rot: Vec<M3>,
+    /// Origin of joint frame `i` in joint frame `i-1`.
+    pos: Vec<V3>,
+    /// Link data in joint frames.
+    bodies: Vec<JointFrameBody>,
+    /// `true` for revolute joints.
+    revolute: Vec<bool>,
+}
+
+impl Builder {
+    fn freeze(&mut self, id: Id) -> Id {
+        self.simp.freeze(&mut self.ar, id)
+    }
+
+    fn freeze3(&mut self, v: V3) -> V3 {
+        v.map(|x| self.freeze(x))
+    }
+
+    fn scale3(&mut self, k: Id, v: V3) -> V3 {
+        v.map(|x| {
+            let p = self.ar.mul(k, x);
+            self.s(p)
+        })
+    }
+
+    fn rx(&mut self, c: Id, s: Id) -> M3 {
+        let zero = self.ar.int(0);
+        let one = self.ar.int(1);
+        let ns = self.ar.neg(s);
+        [[one, zero, zero], [zero, c, ns], [zero, s, c]]
+    }
+
+    fn transpose(m: &M3) -> M3 {
+        [0, 1, 2].map(|i| [m[0][i], m[1][i], m[2][i]])
+    }
+}
+
+/// Joint frames, relative transforms and link data in them, from the D-H table.
+fn joint_frames(b: &mut Builder, chain: &Chain, q: &[Var]) -> JointFrames {
+    let n = chain.dof();
+    let zero = b.ar.int(0);
+    let one = b.ar.int(1);
+    let mut out = JointFrames {
+        rot: Vec::with_capacity(n),
+        pos: Vec::with_capacity(n),
+        bodies: Vec::with_capacity(n),
+        revolute: Vec::with_capacity(n),
+    };
+    for (i, joint) in chain.joints.iter().enumerate() {
+        let k = i + 1;
+        // the constant part: Rx(alpha_c) Tx(a_c)
+        let (a_c, ca, sa) = match chain.convention {
+            Convention::Modified => {
+                let (ca, sa) = b.angle(&format!("alpha{k}"), &joint.alpha);
+                (b.param(&format!("a{k}"), joint.a), ca, sa)
+            }
+            Convention::Standard if i == 0 => (zero, one, zero),
+            Convention::Standard => {
+                let prev = &chain.joints[i - 1];
+                let (ca, sa) = b.angle(&format!("alpha{i}"), &prev.alpha);
+                (b.param(&format!("a{i}"), prev.a), ca, sa)
+            }
+        };
+        let (ct, st, d) = match joint.kind {
+            JointKind::Revolute => {
+                let qv = b.ar.var(q[i]);
+                let (cq, sq) = (b.ar.cos(qv), b.ar.sin(qv));
+                let (c0, s0) = b.angle(&format!("theta{k}"), &joint.theta);
+                let (x1, x2) = (b.ar.mul(cq, c0), b.ar.mul(sq, s0));
+                let ct = b.ar.sub(x1, x2);
+                let (y1, y2) = (b.ar.mul(sq, c0), b.ar.mul(cq, s0));
+                let st = b.ar.add(y1, y2);
+                (ct, st, b.param(&format!("d{k}"), joint.d))
+            }
+            JointKind::Prismatic => {
+                let (c0, s0) = b.angle(&format!("theta{k}"), &joint.theta);
+                let qv = b.ar.var(q[i]);
+                let off = b.param(&format!("d{k}"), joint.d);
+                (c0, s0, b.ar.add(qv, off))
+            }
+        };
+        let (ct, st, d) = (b.s(ct), b.s(st), b.s(d));
+        let rxa = b.rx(ca, sa);
+        let nst = b.ar.neg(st);
+        let rz = [[ct, nst, zero], [st, ct, zero], [zero, zero, one]];
+        out.rot.push(b.mat_mul(&rxa, &rz));
+        let sad = b.ar.mul(sa, d);
+        let nsad = b.ar.neg(sad);
+        let cad = b.ar.mul(ca, d);
+        out.pos.push([a_c, b.s(nsad), b.s(cad)]);
+        out.revolute.push(joint.kind == JointKind::Revolute);
+
+        // link i's data, given in link frame i, moved into joint frame i
+        let link = &chain.links[i];
+        let mass = b.param(&format!("m{k}"), link.mass);
+        let r = [
+            b.param(&format!("rx{k}"), link.com[0]),
+            b.param(&format!("ry{k}"), link.com[1]),
+            b.param(&format!("rz{k}"), link.com[2]),
+        ];
+        let names = [
+            ["Ixx", "Ixy", "Ixz"],
+            ["Ixy", "Iyy", "Iyz"],
+            ["Ixz", "Iyz", "Izz"],
+        ];
+        let mut ic: M3 = [[zero; 3]; 3];
+        for rr in 0..3 {
+            for cc in 0..3 {
+                ic[rr][cc] = b.param(&format!("{}{k}", names[rr][cc]), link.inertia[rr][cc]);
+            }
+        }
+        let (r, ic) = match chain.convention {
+            Convention::Modified => (r, ic),
+            Convention::Standard => {
+                // link frame i = joint frame i * Tx(a_i) Rx(alpha_i)
+                let (ca, sa) = b.angle(&format!("alpha{k}"), &joint.alpha);
+                let rl = b.rx(ca, sa);
+                let a = b.param(&format!("a{k}"), joint.a);
+                let rr = b.mat_vec(&rl, r);
+                let r = b.add3([a, zero, zero], rr);
+                let tmp = b.mat_mul(&rl, &ic);
+                let ic = b.mat_mul(&tmp, &Builder::transpose(&rl));
+                (r, ic)
+            }
+        };
+        let h = b.scale3(mass, r);
+        // J = Ic + m (|r|^2 1 - r r^T) = Ic + |r|^2 m 1 - r h^T
+        let rr = b.dot(r, r);
+        let mut inertia = ic;
+        for (row, irow) in inertia.iter_mut().enumerate() {
+            for (col, x) in irow.iter_mut().enumerate() {
+                let rh = b.ar.mul(r[row], h[col]);
+                let mut t = vec![*x];
+                t.push(b.ar.neg(rh));
+                if row == col {
+                    t.push(b.ar.mul(mass, rr));
+                }
+                let e = b.ar.sum(&t);
+                *x = b.s(e);
+            }
+        }
+        out.bodies.push(JointFrameBody {
+            mass,
+            first_moment: h,
+            inertia,
+        });
+    }
+    out
+}
+
+/// `M(q)` by the composite-rigid-body algorithm.
+fn crba(b: &mut Builder, jf: &JointFrames) -> Vec<Vec<Id>> {
+    let n = jf.rot.len();
+    let zero = b.ar.int(0);
+    let mut m = vec![vec![zero; n]; n];
+    // composite bodies, tip to base
+    let mut comp: Vec<(Id, V3, M3)> = jf
+        .bodies
+        .iter()
+        .map(|x| (x.mass, x.first_moment, x.inertia))
+        .collect();
+    for i in (1..n).rev() {
+        let (mc, hc, jc) = comp[i];
+        let (r, p) = (jf.rot[i], jf.pos[i]);
+        let h1 = b.mat_vec(&r, hc);
+        let rj = b.mat_mul(&r, &jc);
+        let j1 = b.mat_mul(&rj, &Builder::transpose(&r));
+        let mp = b.scale3(mc, p);
+        let pp = b.dot(p, p);
+        let ph = b.dot(p, h1);
+        let (pm, hm, jm) = comp[i - 1];
+        let mass = b.ar.add(pm, mc);
+        let mass = b.freeze(mass);
+        let hsum = b.add3(hm, h1);
+        let h = b.add3(hsum, mp);
+        let h = b.freeze3(h);
+        let mut jn = jm;
+        for row in 0..3 {
+            for col in row..3 {
+                // J1 + mc (|p|^2 1 - p p^T) + (2 p.h1 1 - p h1^T - h1 p^T)
+                let mut t = vec![jm[row][col], j1[row][col]];
+                let mpp = b.ar.mul(mp[row], p[col]);
+                t.push(b.ar.neg(mpp));
+                let x1 = b.ar.mul(p[row], h1[col]);
+                let x2 = b.ar.mul(h1[row], p[col]);
+                t.push(b.ar.neg(x1));
+                t.push(b.ar.neg(x2));
+                if row == col {
+                    t.push(b.ar.mul(mc, pp));
+                    t.push(b.ar.scale(ph, Number::int(2)));
+                }
+                let e = b.ar.sum(&t);
+                let e = b.freeze(e);
+                jn[row][col] = e;
+                jn[col][row] = e;
+            }
+        }
+        comp[i - 1] = (mass, h, jn);
+    }
+    for i in 0..n {
+        let (mc, hc, jc) = comp[i];
+        // wrench (force f, moment n about the origin) of composite i under unit qdd_i
+        let (mut f, mut nm) = if jf.revolute[i] {
+            let nhy = b.ar.neg(hc[1]);
+            ([nhy, hc[0], zero], [jc[0][2], jc[1][2], jc[2][2]])
+        } else {
+            let nhx = b.ar.neg(hc[0]);
+            ([zero, zero, mc], [hc[1], nhx, zero])
+        };
+        m[i][i] = if jf.revolute[i] { nm[2] } else { f[2] };
+        for j in (0..i).rev() {
+            let (r, p) = (jf.rot[j + 1], jf.pos[j + 1]);
+            let f1 = b.mat_vec(&r, f);
+            let n1 = b.mat_vec(&r, nm);
+            let pf = b.cross(p, f1);
+            let n2 = b.add3(n1, pf);
+            f = b.freeze3(f1);
+            nm = b.freeze3(n2);
+            let x = if jf.revolute[j] { nm[2] } else { f[2] };
+            m[i][j] = x;
+            m[j][i] = x;
+        }
+    }
+    for row in m.iter_mut() {
+        for x in row.iter_mut() {
+            *x = b.s(*x);
+        }
+    }
+    m
+}
+
+/// `tau(q, qd, qdd)` by recursive Newton-Euler (with gravity); `qd`, `qdd` may be zero
+/// nodes.
+fn rnea(b: &mut Builder, jf: &JointFrames, gravity: V3, qd: &[Id], qdd: &[Id]) -> Vec<Id> {
+    let n = jf.rot.len();
+    let zero = b.ar.int(0);
+    let mut w: V3 = [zero; 3];
+    let mut wd: V3 = [zero; 3];
+    let mut a: V3 = gravity.map(|g| b.ar.neg(g));
+    let mut forces: Vec<(V3, V3)> = Vec::with_capacity(n);
+    for i in 0..n {
+        let (r, p) = (jf.rot[i], jf.pos[i]);
+        // acceleration of the new origin, in the parent frame, then rotated
+        let wp = b.cross(w, p);
+        let wwp = b.cross(w, wp);
+        let wdp = b.cross(wd, p);
+        let acc = b.add3(a, wdp);
+        let acc = b.add3(acc, wwp);
+        let mut ai = b.mat_t_vec(&r, acc);
+        let wi0 = b.mat_t_vec(&r, w);
+        let wdi0 = b.mat_t_vec(&r, wd);
+        let (wi, wdi) = if jf.revolute[i] {
+            let z = [zero, zero, qd[i]];
+            let wz = b.cross(wi0, z);
+            let wd1 = b.add3(wdi0, wz);
+            let wd2 = b.add3(wd1, [zero, zero, qdd[i]]);
+            (b.add3(wi0, z), wd2)
+        } else {
+            let z = [zero, zero, qd[i]];
+            let wz = b.cross(wi0, z);
+            let two_wz = wz.map(|x| b.ar.scale(x, Number::int(2)));
+            let a1 = b.add3(ai, two_wz);
+            ai = b.add3(a1, [zero, zero, qdd[i]]);
+            (wi0, wdi0)
+        };
+        w = b.freeze3(wi);
+        wd = b.freeze3(wdi);
+        a = b.freeze3(ai);
+        let body = &jf.bodies[i];
+        let h = body.first_moment;
+        // f = m a + wd x h + w x (w x h);  n = J wd + w x (J w) + h x a
+        let ma = b.scale3(body.mass, a);
+        let wdh = b.cross(wd, h);
+        let wh = b.cross(w, h);
+        let wwh = b.cross(w, wh);
+        let f1 = b.add3(ma, wdh);
+        let f = b.add3(f1, wwh);
+        let jwd = b.mat_vec(&body.inertia, wd);
+        let jw = b.mat_vec(&body.inertia, w);
+        let wjw = b.cross(w, jw);
+        let ha = b.cross(h, a);
+        let n1 = b.add3(jwd, wjw);
+        let nn = b.add3(n1, ha);
+        forces.push((b.freeze3(f), b.freeze3(nn)));
+    }
+    let mut tau = vec![zero; n];
+    let mut f_child: V3 = [zero; 3];
+    let mut n_child: V3 = [zero; 3];
+    for i in (0..n).rev() {
+        let (fi, ni) = forces[i];
+        let (f, nm) = if i + 1 < n {
+            let (r, p) = (jf.rot[i + 1], jf.pos[i + 1]);
+            let rf = b.mat_vec(&r, f_child);
+            let rn = b.mat_vec(&r, n_child);
+            let prf = b.cross(p, rf);
+            let f = b.add3(fi, rf);
+            let n1 = b.add3(ni, rn);
+            (f, b.add3(n1, prf))
+        } else {
+            (fi, ni)
+        };
+        f_child = b.freeze3(f);
+        n_child = b.freeze3(nm);
+        tau[i] = if jf.revolute[i] {
+            n_child[2]
+        } else {
+            f_child[2]
+        };
+    }
+    tau.into_iter().map(|x| b.s(x)).collect()
 }

@@ -76,6 +76,23 @@ impl Simplifier {
         r
     }
 
+    /// Simplifies `id` and keeps the result as an atom from now on: expressions built on it
+    /// treat it as one symbol instead of expanding it. This is how the recursive algorithms
+    /// keep each intermediate quantity (a velocity, a composite inertia) a shared temporary,
+    /// as SYMORO does, so that the size of the equations grows with the chain's length
+    /// instead of exploding. Constants and plain atoms are left as they are.
+    pub fn freeze(&mut self, arena: &mut Arena, id: Id) -> Id {
+        let r = self.simplify(arena, id);
+        match self.form(arena, r) {
+            Form::Poly(p) if p.len() <= 1 && p.terms().all(|(m, _)| m.len() <= 1) => {}
+            _ => {
+                self.forms.insert(r, Form::Atom(r));
+                arena.mark_opaque(r);
+            }
+        }
+        r
+    }
+
     /// The expanded, reduced polynomial of `id`, if within the budget.
     pub fn polynomial(&mut self, arena: &mut Arena, id: Id) -> Option<Poly> {
         match self.form(arena, id) {

@@ -154,13 +154,13 @@ pub fn workspace_path(relative: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(relative)
 }
 
-/// The chain of the generated module `name` (looked up in `fcm_test_models::MODEL_FILES`),
+/// The chain of the generated module `name` (looked up in `fcm_test_models::MODULES`),
 /// loaded from its model file.
 pub fn chain(name: &str) -> Chain {
-    let (_, file) = fcm_test_models::MODEL_FILES
+    let (_, file) = fcm_test_models::MODULES
         .iter()
         .find(|(module, _)| *module == name)
-        .unwrap_or_else(|| panic!("{name} is not in fcm_test_models::MODEL_FILES"));
+        .unwrap_or_else(|| panic!("{name} is not in fcm_test_models::MODULES"));
     let path = workspace_path(file);
     match fcm_codegen::model::load_model(&path) {
         Ok(model) => model.chain,
