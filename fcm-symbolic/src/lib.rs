@@ -18,9 +18,11 @@
 pub mod chain;
 pub mod expr;
 pub mod number;
+pub mod parse;
 pub mod poly;
 pub mod rigid_body;
 pub mod simplify;
+pub mod trig;
 
 pub use chain::{Angle, Chain, Convention, Joint, JointKind, Link, Tool};
 pub use expr::{Arena, Id, Node, Var, VarKind};

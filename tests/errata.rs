@@ -1,0 +1,139 @@
+//! `fcm errata`: the report is locked by a snapshot, and its key findings are asserted on the
+//! computed analysis (not on the text).
+
+use std::path::PathBuf;
+
+use fcm::errata::{aim_ik, analyse, paper_ik, render, run, tip_ik, Analysis, ErrataArgs, Geometry};
+
+fn model() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/fcm.toml")
+}
+
+fn analysis() -> Analysis {
+    analyse(&model()).unwrap_or_else(|e| panic!("{}", e.0))
+}
+
+#[test]
+fn report_snapshot() {
+    let text = run(ErrataArgs { model: model() }).unwrap_or_else(|e| panic!("{}", e.0));
+    assert_eq!(text, render(&analysis()), "the report is deterministic");
+    insta::assert_snapshot!("errata", text);
+}
+
+#[test]
+fn m12_should_be_zero() {
+    let a = analysis();
+    let m12 = a.term("m12", "-").expect("m12 is checked");
+    assert!(m12.derived_is_zero, "the derived m12 is identically 0");
+    assert!(!m12.agree);
+    assert!(m12.sample_difference.abs() > 1e-3);
+    assert!(m12.kind.contains("should be 0"), "{}", m12.kind);
+}
+
+#[test]
+fn m22_has_an_extra_term_in_q2() {
+    let a = analysis();
+    let m22 = a.term("m22", "-").expect("m22 is checked");
+    assert!(!m22.agree);
+    assert_eq!(m22.extra_dependence, ["q2"]);
+    // the extra term is I_x2 cos(q2)^2 exactly
+    assert_eq!(m22.difference, "c2^2*Ixx2");
+    assert_eq!(m22.extra_terms, "c2^2*Ixx2");
+}
+
+#[test]
+fn m11_misses_iyy2_and_g2_has_twice_the_lever_arm() {
+    let a = analysis();
+    let m11 = a.term("m11", "a").expect("m11 a");
+    assert_eq!(m11.difference, "-c2^2*Iyy2");
+    // the literal readings of the unbalanced bracket are not even dimensionally sound
+    for r in ["b", "c"] {
+        assert!(a.term("m11", r).unwrap().kind.starts_with("units:"));
+    }
+    let g2 = a.term("g2", "-").expect("g2");
+    assert!(g2.kind.contains("lever arm L2"), "{}", g2.kind);
+    assert!(a.term("g1", "-").unwrap().agree);
+}
+
+#[test]
+fn the_papers_jet_force_term_is_the_force_at_link_2s_com() {
+    // tau's F terms agree with J^T (F, 0, 0) at link 2's centre of mass: no difference group
+    // mentions F
+    let a = analysis();
+    for t in ["tau1", "tau2"] {
+        let c = a.term(t, "a").unwrap();
+        assert!(!c.difference.contains('F'), "{t}: {}", c.difference);
+    }
+}
+
+#[test]
+fn eq6_is_off_by_a_factor_v() {
+    let a = analysis();
+    let j = &a.jet;
+    assert!((j.ratio - j.velocity).abs() < 1e-12 * j.velocity);
+    assert!(
+        (j.momentum_flux - j.paper_force).abs() < 0.05,
+        "{}",
+        j.momentum_flux
+    );
+    assert_eq!(j.printed_units, "kg m^2/s^3");
+    assert_eq!(j.force_units, "kg m/s^2");
+}
+
+#[test]
+fn a2_position_column_is_link_2s_com() {
+    let a = analysis();
+    let product: Vec<_> = a.fk.iter().filter(|e| e.reading == "c12 = c1 c2").collect();
+    assert_eq!(product.len(), 12);
+    for e in product {
+        assert_eq!(e.tip, e.at.1 != 4, "{:?}", e.at);
+        if e.at.1 == 4 {
+            assert!(e.com);
+        }
+    }
+}
+
+#[test]
+fn corrected_ik_inverts_fk_on_1000_random_states() {
+    let a = analysis();
+    for prefix in ["closed form, nozzle tip", "closed form, aiming"] {
+        let s = a.ik(prefix).expect(prefix);
+        assert_eq!(s.states, 1000);
+        assert_eq!(s.recovered, 1000, "{s:?}");
+        assert_eq!(s.wrong + s.undefined, 0);
+        assert!(s.max_error < 1e-9);
+    }
+    // and the paper's Eq. 1-3 does not, under any reading
+    for s in a.ik.iter().filter(|s| s.method.starts_with("Eq. 1-3")) {
+        assert_eq!(s.recovered, 0, "{s:?}");
+    }
+}
+
+#[test]
+fn closed_forms_by_hand() {
+    let g = Geometry {
+        a1: 0.1,
+        a2: 0.27556,
+        d1: 0.28281,
+        q2_limits: [(-10.0f64).to_radians(), 185.0f64.to_radians()],
+    };
+    // q = (0, 0): the tip at (a1 + a2, 0, d1)
+    let sols = tip_ik(&g, [0.37556, 0.0, 0.28281]);
+    assert_eq!(sols.len(), 1);
+    assert!(sols[0][0].abs() < 1e-12 && sols[0][1].abs() < 1e-12);
+    // straight up: q2 = 90 deg, any target above joint 2
+    let sols = aim_ik(&g, [0.1, 0.0, 5.0]);
+    assert!(sols
+        .iter()
+        .any(|s| s[0].abs() < 1e-12 && (s[1] - std::f64::consts::FRAC_PI_2).abs() < 1e-12));
+    // unreachable
+    assert!(tip_ik(&g, [2.0, 0.0, 0.0]).is_empty());
+    // Eq. 1-3 with the planar reading is the planar 2R inverse when 2 a2 is read a2
+    let (q1, q2) = (0.3f64, 0.5f64);
+    let x = g.a1 * q1.cos() + g.a2 * (q1 + q2).cos();
+    let y = g.a1 * q1.sin() + g.a2 * (q1 + q2).sin();
+    let planar = paper_ik(g.a1, g.a2, x, y, 1.0).unwrap();
+    let fx = g.a1 * planar[0].cos() + g.a2 * (planar[0] + planar[1]).cos();
+    let fy = g.a1 * planar[0].sin() + g.a2 * (planar[0] + planar[1]).sin();
+    assert!((fx - x).abs() < 1e-12 && (fy - y).abs() < 1e-12);
+}
