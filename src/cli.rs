@@ -50,6 +50,9 @@ pub enum Command {
         /// Print the operation counts of each function instead of the code.
         #[arg(long)]
         stats: bool,
+        /// How M and tau are formed.
+        #[arg(long, value_enum, default_value_t = MethodArg::Auto)]
+        method: MethodArg,
     },
     /// Evaluate M, C, C qd, G, tau, the tool position and Jacobian at one state.
     Eval {
@@ -74,6 +77,27 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+}
+
+/// `--method`: the derivation's formulation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum MethodArg {
+    /// Expanded Lagrangian closed forms (best for short chains).
+    Lagrangian,
+    /// Composite-rigid-body M and recursive Newton-Euler tau (best for long chains).
+    Recursive,
+    /// Lagrangian up to 4 joints, recursive beyond.
+    Auto,
+}
+
+impl MethodArg {
+    fn method(self) -> fcm_symbolic::Method {
+        match self {
+            MethodArg::Lagrangian => fcm_symbolic::Method::Lagrangian,
+            MethodArg::Recursive => fcm_symbolic::Method::Recursive,
+            MethodArg::Auto => fcm_symbolic::Method::Auto,
+        }
+    }
 }
 
 /// An error to report: a message, already rendered with its context.
@@ -158,9 +182,14 @@ pub fn run(cli: Cli) -> Result<String, Failure> {
             model,
             output,
             stats,
+            method,
         } => {
             let m = load(&model)?;
-            let code = fcm_codegen::generate_model(&m, &file_label(&model));
+            let options = DeriveOptions {
+                method: method.method(),
+                ..DeriveOptions::default()
+            };
+            let code = fcm_codegen::generate_model_with(&m, &file_label(&model), &options);
             let table = stats_table(&code.counts);
             match output {
                 Some(path) => {

@@ -1,21 +1,187 @@
 //! The simulator: the paper's experiments on the generated model (`fcm simulate`).
+//!
+//! [`scenario`] reads the experiments of `models/scenarios.toml` (PD and SMC, without and
+//! with the water jet, and a robust SMC), [`simulate`] runs each closed loop (controller
+//! sampled with zero-order hold, plant integrated by [`integrate`]'s RK4 or Dormand-Prince,
+//! the jet of [`jet`] as the disturbance), and [`run`] writes one CSV per experiment
+//! ([`csv`]), the figures ([`plot`]) and the summary table ([`summary`]).
+//!
+//! ```no_run
+//! use fcm::sim::scenario::{load_scenarios, RawExperiment};
+//!
+//! let scenarios = load_scenarios("models/scenarios.toml".as_ref(), &RawExperiment::default()).unwrap();
+//! let trace = scenarios[0].run(|_| {}).unwrap();
+//! println!("{}: max |e1| = {} rad", trace.experiment, trace.max_abs_error(0));
+//! ```
 
+pub mod csv;
+pub mod integrate;
+pub mod jet;
 pub mod plot;
+pub mod scenario;
+pub mod simulate;
 pub mod summary;
 pub mod trace;
 
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
 use crate::cli::Failure;
+use scenario::{load_scenarios, parse_rate, RawExperiment, Scenario};
+use trace::Trace;
 
 /// Arguments of `fcm simulate`.
 #[derive(Debug, clap::Args)]
 pub struct SimulateArgs {
+    /// The scenario file.
+    #[arg(long, default_value = "models/scenarios.toml")]
+    pub scenarios: PathBuf,
+    /// Run only this experiment (repeatable; default: all of the scenario file).
+    #[arg(long = "experiment", value_name = "NAME")]
+    pub experiments: Vec<String>,
+    /// Override every experiment's controller: pd, smc, smc_robust.
+    #[arg(long)]
+    pub controller: Option<String>,
+    /// Override the disturbance model: none, physical, paper.
+    #[arg(long)]
+    pub disturbance: Option<String>,
+    /// Override the integrator: rk4, dopri5.
+    #[arg(long)]
+    pub integrator: Option<String>,
+    /// Override the control rate, e.g. "20 kHz".
+    #[arg(long)]
+    pub control_rate: Option<String>,
+    /// Evaluate the controller continuously instead of with zero-order hold (rows are still
+    /// recorded at the control rate).
+    #[arg(long)]
+    pub continuous: bool,
+    /// Override the simulated time, e.g. "2 s".
+    #[arg(long)]
+    pub duration: Option<String>,
     /// Output folder.
     #[arg(long, default_value = "out")]
-    pub out: std::path::PathBuf,
+    pub out: PathBuf,
+    /// Write every N-th control sample to the CSVs (default: from --output-rate).
+    #[arg(long, value_name = "N", conflicts_with = "output_rate")]
+    pub every: Option<usize>,
+    /// Rate of the CSV rows (metrics always use every sample).
+    #[arg(long, default_value = "1 kHz")]
+    pub output_rate: String,
+}
+
+impl SimulateArgs {
+    fn overrides(&self) -> RawExperiment {
+        RawExperiment {
+            controller: self.controller.clone(),
+            disturbance: self.disturbance.clone(),
+            integrator: self.integrator.clone(),
+            control_rate: self.control_rate.clone(),
+            duration: self.duration.clone(),
+            control: self.continuous.then(|| "continuous".to_string()),
+            ..RawExperiment::default()
+        }
+    }
+}
+
+/// Runs the selected experiments, on one thread each; the traces in scenario order.
+pub fn run_all(scenarios: &[Scenario], show_progress: bool) -> Result<Vec<Trace>, Failure> {
+    let total: u64 = scenarios.iter().map(Scenario::samples).sum();
+    let bar = if show_progress {
+        let b = indicatif::ProgressBar::new(total);
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "simulating {bar:40} {percent:>3}% {elapsed_precise} ({eta} left)",
+        ) {
+            b.set_style(style);
+        }
+        b
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let results: Vec<Result<Trace, Failure>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = scenarios
+            .iter()
+            .map(|s| {
+                let bar = bar.clone();
+                scope.spawn(move || {
+                    let mut done = 0;
+                    s.run(|k| {
+                        bar.inc(k - done);
+                        done = k;
+                    })
+                    .map_err(|e| Failure(format!("experiment `{}`: {e}", s.name)))
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err(Failure("a simulation thread panicked".into())))
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    results.into_iter().collect()
 }
 
 /// Runs `fcm simulate`.
 pub fn run(args: SimulateArgs) -> Result<String, Failure> {
-    let _ = args;
-    Err(Failure("fcm simulate: not built yet".into()))
+    let mut scenarios =
+        load_scenarios(&args.scenarios, &args.overrides()).map_err(|e| Failure(e.to_string()))?;
+    if !args.experiments.is_empty() {
+        for name in &args.experiments {
+            if !scenarios.iter().any(|s| &s.name == name) {
+                let known: Vec<&str> = scenarios.iter().map(|s| s.name.as_str()).collect();
+                return Err(Failure(format!(
+                    "{}: no experiment `{name}`; known: {}",
+                    args.scenarios.display(),
+                    known.join(", ")
+                )));
+            }
+        }
+        scenarios.retain(|s| args.experiments.contains(&s.name));
+    }
+    let output_rate =
+        parse_rate(&args.output_rate).map_err(|e| Failure(format!("--output-rate: {e}")))?;
+
+    let traces = run_all(&scenarios, std::io::stderr().is_terminal())?;
+
+    let out = &args.out;
+    std::fs::create_dir_all(out)
+        .map_err(|e| Failure(format!("cannot create {}: {e}", out.display())))?;
+    let mut written = Vec::new();
+    for (s, trace) in scenarios.iter().zip(&traces) {
+        let every = args.every.unwrap_or_else(|| {
+            ((s.settings.sampling.rate() / output_rate).round() as usize).max(1)
+        });
+        let path = out.join(format!("{}.csv", s.name));
+        std::fs::write(&path, csv::trace_csv(trace, every))
+            .map_err(|e| Failure(format!("cannot write {}: {e}", path.display())))?;
+        written.push(path);
+    }
+    let figures = plot::write_figures(&traces, out).map_err(|e| {
+        Failure(format!(
+            "cannot write the figures into {}: {e}",
+            out.display()
+        ))
+    })?;
+    written.extend(figures);
+    let summary = summary::summary_markdown(&traces);
+    let path = out.join("summary.md");
+    std::fs::write(&path, &summary)
+        .map_err(|e| Failure(format!("cannot write {}: {e}", path.display())))?;
+    written.push(path);
+
+    let mut text = summary;
+    if !text.is_empty() && !text.ends_with('\n') {
+        text.push('\n');
+    }
+    if !text.is_empty() {
+        text.push('\n');
+    }
+    text.push_str("wrote:\n");
+    for p in &written {
+        text.push_str(&format!("  {}\n", p.display()));
+    }
+    Ok(text)
 }

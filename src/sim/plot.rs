@@ -1,11 +1,499 @@
 //! Figures of the simulated experiments, laid out like the paper's Figures 8-18.
+//!
+//! Per experiment `<name>`:
+//! - `<name>_angles.{png,svg}`: joint angles against the desired ones, one panel per joint,
+//!   degrees (paper Figures 8, 10, 13, 15);
+//! - `<name>_torques_errors.{png,svg}`: a 2×2 grid, joint torques (N m) on top and position
+//!   errors `q_des − q` (degrees) below (Figures 9, 11, 14, 16).
+//!
+//! Per PD experiment with SMC counterparts ([`pd_counterpart`]): `errors_pd_vs_smc.{png,svg}`
+//! for `pd` (Figure 17, no jet) and `errors_pd_vs_smc_jet.{png,svg}` for `pd_jet` (Figure 18),
+//! the errors of PD and every SMC variant overlaid per joint.
+//!
+//! Text is drawn with the DejaVu Sans font embedded from `assets/fonts/` (plotters'
+//! `ab_glyph` renderer), so the PNGs need no system fonts. Series are decimated to at most
+//! [`MAX_POINTS`] points, keeping each bucket's extremes, so the SVGs stay small and peaks
+//! survive. The output depends only on the traces: same traces, same bytes.
 
+use std::io;
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
 
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::{register_font, FontStyle};
+
+use super::summary::{is_smc, joint_count, joint_name, pd_counterpart};
 use super::trace::Trace;
 
-/// Writes every figure of `traces` as PNG and SVG into `dir`; returns the files written.
-pub fn write_figures(traces: &[Trace], dir: &Path) -> std::io::Result<Vec<PathBuf>> {
-    let _ = (traces, dir);
-    Ok(Vec::new())
+/// The font every figure's text is drawn with.
+const FONT_BYTES: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+/// The family name the font is registered under (plotters' default family).
+const FONT: &str = "sans-serif";
+/// The most points a plotted series keeps after decimation.
+pub const MAX_POINTS: usize = 4000;
+
+const BLUE_: RGBColor = RGBColor(31, 119, 180);
+const RED_: RGBColor = RGBColor(214, 39, 40);
+const GREEN_: RGBColor = RGBColor(44, 160, 44);
+const ORANGE_: RGBColor = RGBColor(255, 127, 14);
+const GRID: RGBColor = RGBColor(225, 225, 225);
+
+/// Registers the embedded font with plotters, once per process.
+fn register_embedded_font() -> io::Result<()> {
+    static REGISTERED: OnceLock<bool> = OnceLock::new();
+    let ok = *REGISTERED.get_or_init(|| register_font(FONT, FontStyle::Normal, FONT_BYTES).is_ok());
+    if ok {
+        Ok(())
+    } else {
+        Err(io::Error::new(
+            io::ErrorKind::InvalidData,
+            "the embedded font assets/fonts/DejaVuSans.ttf is not a valid TrueType font",
+        ))
+    }
+}
+
+/// One line of a panel.
+struct Series {
+    label: String,
+    color: RGBColor,
+    dashed: bool,
+    points: Vec<(f64, f64)>,
+}
+
+/// One chart of a figure.
+struct Panel {
+    title: String,
+    y_desc: String,
+    series: Vec<Series>,
+}
+
+/// A figure: a title over a grid of panels, filled row by row.
+struct Figure {
+    stem: String,
+    title: String,
+    size: (u32, u32),
+    grid: (usize, usize),
+    panels: Vec<Panel>,
+}
+
+/// Writes every figure of `traces` as PNG and SVG into `dir` (created if missing); returns
+/// the files written, in a fixed order.
+pub fn write_figures(traces: &[Trace], dir: &Path) -> io::Result<Vec<PathBuf>> {
+    register_embedded_font()?;
+    std::fs::create_dir_all(dir)?;
+    let mut written = Vec::new();
+    for figure in figures(traces) {
+        written.extend(write_figure(&figure, dir)?);
+    }
+    Ok(written)
+}
+
+/// All figures of `traces`: per experiment, then the comparisons.
+fn figures(traces: &[Trace]) -> Vec<Figure> {
+    let mut out = Vec::new();
+    for trace in traces {
+        out.push(angles_figure(trace));
+        out.push(torques_errors_figure(trace));
+    }
+    for pd in traces.iter().filter(|t| t.controller == "pd") {
+        let smcs: Vec<&Trace> = traces
+            .iter()
+            .filter(|t| is_smc(t))
+            .filter(|t| pd_counterpart(t, traces).is_some_and(|p| std::ptr::eq(p, pd)))
+            .collect();
+        if !smcs.is_empty() {
+            out.push(comparison_figure(pd, &smcs));
+        }
+    }
+    out
+}
+
+/// The paper's figure numbers (angles, torques and errors) for an experiment.
+fn paper_figures(trace: &Trace) -> Option<(u32, u32)> {
+    match (trace.controller.as_str(), trace.disturbance != "none") {
+        ("pd", false) => Some((8, 9)),
+        ("pd", true) => Some((10, 11)),
+        ("smc", false) => Some((13, 14)),
+        ("smc", true) => Some((15, 16)),
+        _ => None,
+    }
+}
+
+/// The controller as the paper's captions name it.
+fn controller_phrase(controller: &str) -> String {
+    match controller {
+        "pd" => "PD control".into(),
+        "smc" => "SMC".into(),
+        "smc_robust" => "robust SMC".into(),
+        other => other.into(),
+    }
+}
+
+/// The disturbance as the paper's captions name it.
+fn disturbance_phrase(disturbance: &str) -> String {
+    match disturbance {
+        "none" => "without a disturbance".into(),
+        "paper" => "with a disturbance, paper's jet model".into(),
+        "physical" => "with a disturbance, physical jet model".into(),
+        other => format!("with disturbance `{other}`"),
+    }
+}
+
+/// `Figure N: caption [experiment]`, or `caption [experiment], not in the paper`.
+fn figure_title(number: Option<u32>, caption: &str, experiment: &str) -> String {
+    match number {
+        Some(n) => format!("Figure {n}: {caption}  [{experiment}]"),
+        None => format!("{caption}  [{experiment}; not in the paper]"),
+    }
+}
+
+/// Keeps file names to letters, digits, `-` and `_`.
+fn file_stem(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+fn panel_title(trace: &Trace, j: usize, what: &str) -> String {
+    format!("{what}, joint {} ({})", j + 1, joint_name(trace, j))
+}
+
+fn angles_figure(trace: &Trace) -> Figure {
+    let caption = format!(
+        "Joint angles ({} {})",
+        controller_phrase(&trace.controller),
+        disturbance_phrase(&trace.disturbance)
+    );
+    let n = joint_count(trace);
+    let panels = (0..n)
+        .map(|j| Panel {
+            title: panel_title(trace, j, "Angle"),
+            y_desc: format!("θ{} (deg)", j + 1),
+            series: vec![
+                Series {
+                    label: "actual q".into(),
+                    color: BLUE_,
+                    dashed: false,
+                    points: decimate(&trace.t, |k| column(&trace.q, k, j).to_degrees()),
+                },
+                Series {
+                    label: "desired q_d".into(),
+                    color: RED_,
+                    dashed: true,
+                    points: decimate(&trace.t, |k| column(&trace.q_des, k, j).to_degrees()),
+                },
+            ],
+        })
+        .collect();
+    Figure {
+        stem: format!("{}_angles", file_stem(&trace.experiment)),
+        title: figure_title(
+            paper_figures(trace).map(|f| f.0),
+            &caption,
+            &trace.experiment,
+        ),
+        size: (1400, 560),
+        grid: (1, n.max(1)),
+        panels,
+    }
+}
+
+fn torques_errors_figure(trace: &Trace) -> Figure {
+    let caption = format!(
+        "Joint torques and position errors ({} {})",
+        controller_phrase(&trace.controller),
+        disturbance_phrase(&trace.disturbance)
+    );
+    let n = joint_count(trace);
+    let mut panels: Vec<Panel> = (0..n)
+        .map(|j| Panel {
+            title: panel_title(trace, j, "Torque"),
+            y_desc: format!("τ{} (N m)", j + 1),
+            series: vec![Series {
+                label: "τ".into(),
+                color: BLUE_,
+                dashed: false,
+                points: decimate(&trace.t, |k| column(&trace.tau, k, j)),
+            }],
+        })
+        .collect();
+    panels.extend((0..n).map(|j| Panel {
+        title: panel_title(trace, j, "Position error"),
+        y_desc: format!("e{} (deg)", j + 1),
+        series: vec![Series {
+            label: "e = q_d − q".into(),
+            color: RED_,
+            dashed: false,
+            points: decimate(&trace.t, |k| error_deg(trace, k, j)),
+        }],
+    }));
+    Figure {
+        stem: format!("{}_torques_errors", file_stem(&trace.experiment)),
+        title: figure_title(
+            paper_figures(trace).map(|f| f.1),
+            &caption,
+            &trace.experiment,
+        ),
+        size: (1400, 1000),
+        grid: (2, n.max(1)),
+        panels,
+    }
+}
+
+fn comparison_figure(pd: &Trace, smcs: &[&Trace]) -> Figure {
+    let jet = pd.disturbance != "none";
+    let number = if jet { 18 } else { 17 };
+    let caption = format!(
+        "Position errors of the joints (PD control and SMC {})",
+        disturbance_phrase(&pd.disturbance)
+    );
+    let names: Vec<&str> = std::iter::once(pd.experiment.as_str())
+        .chain(smcs.iter().map(|t| t.experiment.as_str()))
+        .collect();
+    let suffix = match pd.experiment.strip_prefix("pd") {
+        Some(rest) => rest.to_string(),
+        None => format!("_{}", pd.experiment),
+    };
+    let n = joint_count(pd);
+    let colors = [BLUE_, GREEN_, ORANGE_];
+    let panels = (0..n)
+        .map(|j| {
+            let mut series = vec![Series {
+                label: format!("PD ({})", pd.experiment),
+                color: RED_,
+                dashed: false,
+                points: decimate(&pd.t, |k| error_deg(pd, k, j)),
+            }];
+            for (i, smc) in smcs.iter().enumerate() {
+                series.push(Series {
+                    label: format!(
+                        "{} ({})",
+                        controller_phrase(&smc.controller),
+                        smc.experiment
+                    ),
+                    color: colors[i % colors.len()],
+                    dashed: false,
+                    points: decimate(&smc.t, |k| error_deg(smc, k, j)),
+                });
+            }
+            Panel {
+                title: panel_title(pd, j, "Position error"),
+                y_desc: format!("e{} (deg)", j + 1),
+                series,
+            }
+        })
+        .collect();
+    // Only the paper's own pairing is its Figure 17/18; robust variants are extra lines.
+    let paper_pair = smcs.iter().any(|t| t.controller == "smc") && pd.controller == "pd";
+    Figure {
+        stem: format!("errors_pd_vs_smc{}", file_stem(&suffix)),
+        title: figure_title(paper_pair.then_some(number), &caption, &names.join(", ")),
+        size: (1400, 560),
+        grid: (1, n.max(1)),
+        panels,
+    }
+}
+
+/// Sample `k` of joint `j` of a per-sample table; NaN if missing (not plotted).
+fn column(rows: &[Vec<f64>], k: usize, j: usize) -> f64 {
+    rows.get(k)
+        .and_then(|r| r.get(j))
+        .copied()
+        .unwrap_or(f64::NAN)
+}
+
+fn error_deg(trace: &Trace, k: usize, j: usize) -> f64 {
+    (column(&trace.q_des, k, j) - column(&trace.q, k, j)).to_degrees()
+}
+
+/// The finite points `(t[k], y(k))`, decimated to at most [`MAX_POINTS`]: the samples are cut
+/// into buckets and each keeps its minimum and maximum, in time order.
+fn decimate(t: &[f64], y: impl Fn(usize) -> f64) -> Vec<(f64, f64)> {
+    let points: Vec<(f64, f64)> = t
+        .iter()
+        .enumerate()
+        .map(|(k, &tk)| (tk, y(k)))
+        .filter(|(tk, yk)| tk.is_finite() && yk.is_finite())
+        .collect();
+    if points.len() <= MAX_POINTS {
+        return points;
+    }
+    let bucket = points.len().div_ceil(MAX_POINTS / 2);
+    let mut out = Vec::with_capacity(MAX_POINTS);
+    for chunk in points.chunks(bucket) {
+        let (mut lo, mut hi) = (0, 0);
+        for (i, p) in chunk.iter().enumerate() {
+            if p.1 < chunk[lo].1 {
+                lo = i;
+            }
+            if p.1 > chunk[hi].1 {
+                hi = i;
+            }
+        }
+        let (first, second) = (lo.min(hi), lo.max(hi));
+        out.push(chunk[first]);
+        if second != first {
+            out.push(chunk[second]);
+        }
+    }
+    out
+}
+
+/// Writes `figure` as `<stem>.png` and `<stem>.svg` into `dir`.
+fn write_figure(figure: &Figure, dir: &Path) -> io::Result<[PathBuf; 2]> {
+    let png = dir.join(format!("{}.png", figure.stem));
+    let svg = dir.join(format!("{}.svg", figure.stem));
+    let context = |path: &Path| {
+        let path = path.display().to_string();
+        move |e: String| io::Error::other(format!("drawing {path}: {e}"))
+    };
+    {
+        let root = BitMapBackend::new(&png, figure.size).into_drawing_area();
+        draw_figure(&root, figure).map_err(context(&png))?;
+        root.present()
+            .map_err(|e| e.to_string())
+            .map_err(context(&png))?;
+    }
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, figure.size).into_drawing_area();
+        draw_figure(&root, figure).map_err(context(&svg))?;
+        root.present()
+            .map_err(|e| e.to_string())
+            .map_err(context(&svg))?;
+    }
+    std::fs::write(&svg, text)?;
+    Ok([png, svg])
+}
+
+/// Draws `figure` on `root`; errors as text (the backends' error types differ).
+fn draw_figure<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    figure: &Figure,
+) -> Result<(), String> {
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    root.fill(&WHITE).map_err(err)?;
+    let body = root
+        .titled(&figure.title, (FONT, 26).into_font().color(&BLACK))
+        .map_err(err)?;
+    for (area, panel) in body.split_evenly(figure.grid).iter().zip(&figure.panels) {
+        draw_panel(area, panel).map_err(err)?;
+    }
+    Ok(())
+}
+
+/// The plotted range of the values `v`, padded; with headroom on top for the legend.
+fn y_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !lo.is_finite() || !hi.is_finite() {
+        return (-1.0, 1.0);
+    }
+    let span = hi - lo;
+    let span = if span > 0.0 {
+        span
+    } else if lo != 0.0 {
+        lo.abs() * 0.2
+    } else {
+        1.0
+    };
+    (lo - 0.05 * span, hi + 0.3 * span)
+}
+
+/// Tick labels with as many decimals as the tick spacing needs; scientific when tiny or huge.
+fn tick_formatter(lo: f64, hi: f64) -> impl Fn(&f64) -> String {
+    let step = (hi - lo) / 8.0;
+    let magnitude = lo.abs().max(hi.abs());
+    let scientific = magnitude != 0.0 && !(1e-2..1e5).contains(&magnitude);
+    let decimals = if step > 0.0 {
+        (-step.log10().floor()).clamp(0.0, 6.0) as usize
+    } else {
+        0
+    };
+    move |v: &f64| {
+        // Ticks land on multiples of the step; a rounding residue at zero is zero (no "-0.00").
+        let v = if v.abs() <= step.abs() * 1e-6 {
+            0.0
+        } else {
+            *v
+        };
+        if scientific {
+            if v == 0.0 {
+                "0".into()
+            } else {
+                format!("{v:.1e}")
+            }
+        } else {
+            format!("{v:.decimals$}")
+        }
+    }
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    panel: &Panel,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let all = || panel.series.iter().flat_map(|s| s.points.iter());
+    let (t0, t1) = all().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+        (a.min(p.0), b.max(p.0))
+    });
+    let (t0, t1) = if t0.is_finite() && t1 > t0 {
+        (t0, t1)
+    } else {
+        (0.0, 1.0)
+    };
+    let (y0, y1) = y_range(all().map(|p| p.1));
+    let mut chart = ChartBuilder::on(area)
+        .caption(&panel.title, (FONT, 20))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(85)
+        .build_cartesian_2d(t0..t1, y0..y1)?;
+    let y_format = tick_formatter(y0, y1);
+    let x_format = tick_formatter(t0, t1);
+    chart
+        .configure_mesh()
+        .light_line_style(GRID.mix(0.5))
+        .bold_line_style(GRID)
+        .x_desc("t (s)")
+        .y_desc(panel.y_desc.as_str())
+        .x_label_formatter(&x_format)
+        .y_label_formatter(&y_format)
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 17))
+        .draw()?;
+    for series in &panel.series {
+        let style = series.color.stroke_width(2);
+        let drawn = if series.dashed {
+            chart.draw_series(DashedLineSeries::new(
+                series.points.iter().copied(),
+                10,
+                6,
+                style,
+            ))?
+        } else {
+            chart.draw_series(LineSeries::new(series.points.iter().copied(), style))?
+        };
+        drawn
+            .label(series.label.as_str())
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], style));
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.4))
+        .label_font((FONT, 15))
+        .draw()?;
+    Ok(())
 }

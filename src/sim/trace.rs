@@ -33,3 +33,80 @@ impl Trace {
         self.q_des[k][j] - self.q[k][j]
     }
 }
+
+impl Trace {
+    /// Converts the samples of a [`super::simulate::Run`] (all of them).
+    pub fn from_run<const N: usize>(
+        experiment: &str,
+        controller: &str,
+        disturbance: &str,
+        joint_names: &[&str],
+        run: &super::simulate::Run<N>,
+    ) -> Trace {
+        let rows = |v: &[[f64; N]]| v.iter().map(|r| r.to_vec()).collect::<Vec<_>>();
+        Trace {
+            experiment: experiment.to_string(),
+            controller: controller.to_string(),
+            disturbance: disturbance.to_string(),
+            joint_names: joint_names.iter().map(|s| s.to_string()).collect(),
+            t: run.t.clone(),
+            q: rows(&run.q),
+            q_des: rows(&run.q_des),
+            qd: rows(&run.qd),
+            tau: rows(&run.tau),
+            tau_ext: rows(&run.tau_ext),
+            s: rows(&run.s),
+        }
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// `true` without samples.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// Number of joints.
+    pub fn dof(&self) -> usize {
+        self.joint_names.len()
+    }
+
+    /// `max_k |e_j(t_k)|` over every sample, rad.
+    pub fn max_abs_error(&self, j: usize) -> f64 {
+        (0..self.len())
+            .map(|k| self.error(k, j).abs())
+            .fold(0.0, f64::max)
+    }
+
+    /// Root mean square of `e_j` over every sample, rad.
+    pub fn rms_error(&self, j: usize) -> f64 {
+        if self.is_empty() {
+            return 0.0;
+        }
+        let sum: f64 = (0..self.len()).map(|k| self.error(k, j).powi(2)).sum();
+        (sum / self.len() as f64).sqrt()
+    }
+
+    /// `max_k |tau_j(t_k)|`, N m.
+    pub fn peak_abs_torque(&self, j: usize) -> f64 {
+        self.tau.iter().map(|r| r[j].abs()).fold(0.0, f64::max)
+    }
+
+    /// `max_k |tau_ext_j(t_k)|`, N m.
+    pub fn peak_abs_external_torque(&self, j: usize) -> f64 {
+        self.tau_ext.iter().map(|r| r[j].abs()).fold(0.0, f64::max)
+    }
+
+    /// `max |s_j|` over the samples at or after `t_from` (0 without `s`).
+    pub fn max_abs_s_after(&self, j: usize, t_from: f64) -> f64 {
+        self.s
+            .iter()
+            .zip(&self.t)
+            .filter(|(_, t)| **t >= t_from)
+            .map(|(r, _)| r[j].abs())
+            .fold(0.0, f64::max)
+    }
+}

@@ -1,0 +1,410 @@
+//! The closed loop: a controller sampled with zero-order hold (or evaluated continuously)
+//! on a plant integrated by RK4 or Dormand-Prince, under an external torque.
+//!
+//! [`simulate`] is generic over a small [`Plant`], [`Controller`] and [`Disturbance`], so
+//! the same loop that runs the cannon also runs linear plants whose response is known in
+//! closed form (the tests do that). [`CannonPlant`], [`PdController`], [`SmcController`]
+//! and [`JetDisturbance`] are the paper's pieces on the generated model.
+
+use fcm_runtime::control::{self, Desired, PdGains, SmcGains, SmcModel};
+use fcm_runtime::dynamics;
+use fcm_runtime::model::DOF;
+
+use super::integrate::{self, Dopri5Options, Dopri5Stats, IntegrateError};
+use super::jet::Jet;
+
+/// Joint-space dynamics `qdd = f(q, qd, tau)`, `tau` including external torques.
+pub trait Plant<const N: usize> {
+    /// Accelerations; `None` if they are undefined (e.g. a singular mass matrix).
+    fn acceleration(&self, q: &[f64; N], qd: &[f64; N], tau: &[f64; N]) -> Option<[f64; N]>;
+}
+
+/// A desired joint state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Setpoint<const N: usize> {
+    /// Positions.
+    pub q: [f64; N],
+    /// Velocities.
+    pub qd: [f64; N],
+    /// Accelerations.
+    pub qdd: [f64; N],
+}
+
+/// What a controller commands at one sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Command<const N: usize> {
+    /// Joint torques.
+    pub tau: [f64; N],
+    /// The sliding variable, for sliding-mode controllers.
+    pub s: Option<[f64; N]>,
+}
+
+/// A joint controller.
+pub trait Controller<const N: usize> {
+    /// The command at state `(q, qd)` for the setpoint `des`; `tau_ext` is the true external
+    /// torque at this instant (a controller that claims to know the disturbance may use it).
+    fn command(
+        &self,
+        q: &[f64; N],
+        qd: &[f64; N],
+        des: &Setpoint<N>,
+        tau_ext: &[f64; N],
+    ) -> Command<N>;
+}
+
+/// An external joint torque `tau_ext(t, q)`.
+pub trait Disturbance<const N: usize> {
+    /// The torque, N m.
+    fn torque(&self, t: f64, q: &[f64; N]) -> [f64; N];
+}
+
+/// No external torque.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoDisturbance;
+
+impl<const N: usize> Disturbance<N> for NoDisturbance {
+    fn torque(&self, _t: f64, _q: &[f64; N]) -> [f64; N] {
+        [0.0; N]
+    }
+}
+
+/// The solver of the plant between control samples.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Integrator {
+    /// Classical RK4 with this many equal steps per control period.
+    Rk4 {
+        /// Steps per control period (at least 1).
+        substeps: u32,
+    },
+    /// Adaptive Dormand-Prince 5(4), restarted at each control sample (the held torque
+    /// jumps there, so the solution is only smooth between samples).
+    Dopri5(Dopri5Options),
+}
+
+impl Integrator {
+    /// `rk4` or `dopri5`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Integrator::Rk4 { .. } => "rk4",
+            Integrator::Dopri5(_) => "dopri5",
+        }
+    }
+}
+
+/// How the controller is sampled.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Sampling {
+    /// Sampled at this rate (Hz), the torque held constant in between.
+    ZeroOrderHold(f64),
+    /// Evaluated at every evaluation of the plant's right-hand side: the continuous-time
+    /// controller of the paper's Simulink model. Rows are still recorded at this rate (Hz).
+    Continuous(f64),
+}
+
+impl Sampling {
+    /// The sample (or record) rate, Hz.
+    pub fn rate(&self) -> f64 {
+        match *self {
+            Sampling::ZeroOrderHold(r) | Sampling::Continuous(r) => r,
+        }
+    }
+}
+
+/// Settings of one run of [`simulate`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings<const N: usize> {
+    /// Simulated time, s.
+    pub duration: f64,
+    /// Controller sampling.
+    pub sampling: Sampling,
+    /// The plant's solver.
+    pub integrator: Integrator,
+    /// Clamp each commanded torque to `[-limit, limit]`, N m.
+    pub torque_limit: Option<[f64; N]>,
+    /// Keep each joint in `[min, max]`: at every sample a joint outside is put back on the
+    /// limit and its velocity zeroed (an inelastic end stop).
+    pub joint_limits: Option<[[f64; 2]; N]>,
+    /// The state `[q, qd]` at `t = 0`; `None`: the desired state (the paper's case).
+    pub initial_state: Option<[[f64; N]; 2]>,
+}
+
+/// The recorded samples of one run, one row per control sample (`k = 0 ..= n`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Run<const N: usize> {
+    /// Times, s.
+    pub t: Vec<f64>,
+    /// Positions.
+    pub q: Vec<[f64; N]>,
+    /// Desired positions.
+    pub q_des: Vec<[f64; N]>,
+    /// Velocities.
+    pub qd: Vec<[f64; N]>,
+    /// Commanded torques (held until the next row).
+    pub tau: Vec<[f64; N]>,
+    /// External torques at the sample.
+    pub tau_ext: Vec<[f64; N]>,
+    /// Sliding variables (empty unless the controller reports them).
+    pub s: Vec<[f64; N]>,
+    /// Solver counters (Dormand-Prince only).
+    pub stats: Dopri5Stats,
+}
+
+/// Why a simulation stopped.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SimError {
+    /// The plant's accelerations were undefined.
+    Dynamics(f64),
+    /// The solver failed.
+    Integrate(IntegrateError),
+    /// The state diverged.
+    Diverged(f64),
+    /// Bad settings.
+    Settings(String),
+}
+
+impl std::fmt::Display for SimError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SimError::Dynamics(t) => write!(
+                f,
+                "the plant's dynamics are undefined at t = {t} s (singular mass matrix or non-finite state)"
+            ),
+            SimError::Integrate(e) => e.fmt(f),
+            SimError::Diverged(t) => write!(
+                f,
+                "the state is not finite at t = {t} s (is the closed loop unstable at this control rate?)"
+            ),
+            SimError::Settings(m) => f.write_str(m),
+        }
+    }
+}
+
+impl std::error::Error for SimError {}
+
+impl From<IntegrateError> for SimError {
+    fn from(e: IntegrateError) -> Self {
+        SimError::Integrate(e)
+    }
+}
+
+fn clamp_torque<const N: usize>(tau: &mut [f64; N], limit: &Option<[f64; N]>) {
+    if let Some(l) = limit {
+        for (t, l) in tau.iter_mut().zip(l) {
+            *t = t.clamp(-*l, *l);
+        }
+    }
+}
+
+/// Runs the closed loop from the desired state (or `settings.initial_state`) at `t = 0` for `settings.duration`.
+///
+/// Row `k` is taken at `t_k = k / rate`: the state, the setpoint, the torque commanded from
+/// that state (and held over `[t_k, t_k+1)`), the external torque at that state. The plant
+/// sees `tau_held + tau_ext(t, q)`, the disturbance evaluated continuously. `progress` is
+/// called with the number of samples done, every 1024 samples and at the end.
+pub fn simulate<const N: usize, P, C, D, T>(
+    plant: &P,
+    controller: &C,
+    disturbance: &D,
+    trajectory: T,
+    settings: &Settings<N>,
+    mut progress: impl FnMut(u64),
+) -> Result<Run<N>, SimError>
+where
+    P: Plant<N>,
+    C: Controller<N>,
+    D: Disturbance<N>,
+    T: Fn(f64) -> Setpoint<N>,
+{
+    let rate = settings.sampling.rate();
+    if !(rate > 0.0 && rate.is_finite()) {
+        return Err(SimError::Settings(format!(
+            "control rate must be positive, got {rate} Hz"
+        )));
+    }
+    if !(settings.duration >= 0.0 && settings.duration.is_finite()) {
+        return Err(SimError::Settings(format!(
+            "duration must be non-negative, got {} s",
+            settings.duration
+        )));
+    }
+    let n = (settings.duration * rate).round() as u64;
+    let cap = n as usize + 1;
+    let mut run = Run {
+        t: Vec::with_capacity(cap),
+        q: Vec::with_capacity(cap),
+        q_des: Vec::with_capacity(cap),
+        qd: Vec::with_capacity(cap),
+        tau: Vec::with_capacity(cap),
+        tau_ext: Vec::with_capacity(cap),
+        s: Vec::new(),
+        stats: Dopri5Stats::default(),
+    };
+    let start = trajectory(0.0);
+    let mut x: [[f64; N]; 2] = settings.initial_state.unwrap_or([start.q, start.qd]);
+    let continuous = matches!(settings.sampling, Sampling::Continuous(_));
+    let mut h_next = 0.0;
+    for k in 0..=n {
+        let t = k as f64 / rate;
+        if let Some(limits) = &settings.joint_limits {
+            for j in 0..N {
+                let [lo, hi] = limits[j];
+                if x[0][j] < lo || x[0][j] > hi {
+                    x[0][j] = x[0][j].clamp(lo, hi);
+                    x[1][j] = 0.0;
+                }
+            }
+        }
+        let des = trajectory(t);
+        let tau_ext = disturbance.torque(t, &x[0]);
+        let cmd = controller.command(&x[0], &x[1], &des, &tau_ext);
+        let mut tau = cmd.tau;
+        clamp_torque(&mut tau, &settings.torque_limit);
+        run.t.push(t);
+        run.q.push(x[0]);
+        run.q_des.push(des.q);
+        run.qd.push(x[1]);
+        run.tau.push(tau);
+        run.tau_ext.push(tau_ext);
+        if let Some(s) = cmd.s {
+            run.s.push(s);
+        }
+        if k % 1024 == 1023 {
+            progress(k + 1);
+        }
+        if k == n {
+            break;
+        }
+        let t1 = (k + 1) as f64 / rate;
+        let mut failed = false;
+        let mut rhs = |ts: f64, xs: &[[f64; N]; 2]| -> [[f64; N]; 2] {
+            let ext = disturbance.torque(ts, &xs[0]);
+            let mut u = if continuous {
+                let mut u = controller
+                    .command(&xs[0], &xs[1], &trajectory(ts), &ext)
+                    .tau;
+                clamp_torque(&mut u, &settings.torque_limit);
+                u
+            } else {
+                tau
+            };
+            for (u, e) in u.iter_mut().zip(ext) {
+                *u += e;
+            }
+            match plant.acceleration(&xs[0], &xs[1], &u) {
+                Some(a) => [xs[1], a],
+                None => {
+                    failed = true;
+                    [[f64::NAN; N]; 2]
+                }
+            }
+        };
+        x = match settings.integrator {
+            Integrator::Rk4 { substeps } => integrate::rk4(&mut rhs, t, x, t1, substeps),
+            Integrator::Dopri5(o) => {
+                integrate::dopri5(&mut rhs, t, x, t1, &o, &mut h_next, &mut run.stats)?
+            }
+        };
+        if failed {
+            return Err(SimError::Dynamics(t));
+        }
+        if !x.as_flattened().iter().all(|v| v.is_finite()) {
+            return Err(SimError::Diverged(t1));
+        }
+    }
+    progress(n + 1);
+    Ok(run)
+}
+
+/// The generated model of `models/fcm.toml` as a plant.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct CannonPlant;
+
+impl Plant<DOF> for CannonPlant {
+    #[inline]
+    fn acceleration(
+        &self,
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        tau: &[f64; DOF],
+    ) -> Option<[f64; DOF]> {
+        dynamics::forward_dynamics(q, qd, tau)
+    }
+}
+
+fn desired(des: &Setpoint<DOF>) -> Desired<f64> {
+    Desired {
+        q: des.q,
+        qd: des.qd,
+        qdd: des.qdd,
+    }
+}
+
+/// PD control (paper Eq. 11) on the cannon.
+#[derive(Clone, Copy, Debug)]
+pub struct PdController(pub PdGains<f64>);
+
+impl Controller<DOF> for PdController {
+    #[inline]
+    fn command(
+        &self,
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        des: &Setpoint<DOF>,
+        _tau_ext: &[f64; DOF],
+    ) -> Command<DOF> {
+        Command {
+            tau: control::pd(&self.0, q, qd, &desired(des)),
+            s: None,
+        }
+    }
+}
+
+/// Sliding-mode control (paper Eq. 12-16) on the cannon.
+#[derive(Clone, Copy, Debug)]
+pub struct SmcController {
+    /// `lambda`, `K`, `phi`.
+    pub gains: SmcGains<f64>,
+    /// Factor on the nominal masses and inertias (1: the true model).
+    pub nominal_scale: f64,
+    /// `true`: the paper's variant, which compensates the true external torque at the sample
+    /// (`- J^T F` of Eq. 15); `false`: the robust variant, which knows nothing of the jet.
+    pub knows_disturbance: bool,
+}
+
+impl Controller<DOF> for SmcController {
+    #[inline]
+    fn command(
+        &self,
+        q: &[f64; DOF],
+        qd: &[f64; DOF],
+        des: &Setpoint<DOF>,
+        tau_ext: &[f64; DOF],
+    ) -> Command<DOF> {
+        // Eq. 7 puts the jet on the right-hand side (tau + J^T F), so cancelling it is
+        // tau = ... - J^T F: the runtime's law subtracts `known_external_torque`.
+        let nominal = SmcModel {
+            scale: self.nominal_scale,
+            known_external_torque: if self.knows_disturbance {
+                *tau_ext
+            } else {
+                [0.0; DOF]
+            },
+        };
+        let out = control::smc(&self.gains, &nominal, q, qd, &desired(des));
+        Command {
+            tau: out.tau,
+            s: Some(out.s),
+        }
+    }
+}
+
+/// The jet as a disturbance on the cannon.
+#[derive(Clone, Copy, Debug)]
+pub struct JetDisturbance(pub Jet);
+
+impl Disturbance<DOF> for JetDisturbance {
+    #[inline]
+    fn torque(&self, t: f64, q: &[f64; DOF]) -> [f64; DOF] {
+        self.0.torque(t, q)
+    }
+}

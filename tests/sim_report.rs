@@ -1,0 +1,311 @@
+//! The simulator's report: the summary's numbers on synthetic traces with known answers, the
+//! SMC/PD ratio table, and the figures (written, well-formed, identical when written twice).
+
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+
+use fcm::sim::plot::write_figures;
+use fcm::sim::summary::{joint_stats, ratios, summary_markdown};
+use fcm::sim::trace::Trace;
+
+/// Samples per second and length of the synthetic runs: 10 s at 1 kHz, 10 001 samples (more
+/// than the plots keep, so decimation is exercised).
+const RATE: usize = 1000;
+const SECONDS: usize = 10;
+
+/// A run tracking the paper's trajectory with error `e_j = amp_j sin(2πt)` (rad) and torque
+/// `τ_j = peak_j cos(2πt)` (N m): max |e| = amp, RMS known in closed form, peak |τ| = peak.
+fn synthetic(
+    experiment: &str,
+    controller: &str,
+    disturbance: &str,
+    amp: [f64; 2],
+    peak: [f64; 2],
+) -> Trace {
+    let n = RATE * SECONDS + 1;
+    let mut trace = Trace {
+        experiment: experiment.into(),
+        controller: controller.into(),
+        disturbance: disturbance.into(),
+        joint_names: vec!["yaw".into(), "pitch".into()],
+        ..Trace::default()
+    };
+    for k in 0..n {
+        let t = k as f64 / RATE as f64;
+        let q_des = vec![0.1 * (PI * t).sin(), 0.1 * (PI * t).cos()];
+        let e = (2.0 * PI * t).sin();
+        let c = (2.0 * PI * t).cos();
+        trace.t.push(t);
+        trace
+            .q
+            .push(vec![q_des[0] - amp[0] * e, q_des[1] - amp[1] * e]);
+        trace.q_des.push(q_des);
+        trace.qd.push(vec![0.0, 0.0]);
+        trace.tau.push(vec![peak[0] * c, peak[1] * c]);
+        trace.tau_ext.push(vec![0.0, 0.0]);
+        if controller.starts_with("smc") {
+            trace.s.push(vec![0.0, 0.0]);
+        }
+    }
+    trace
+}
+
+/// The four paper experiments with chosen amplitudes; SMC/PD ratios 0.1, 0.2 (error) and
+/// 0.5, 2 (torque) without the jet, 0.25, 0.1 and 1, 0.5 with it.
+fn four() -> Vec<Trace> {
+    vec![
+        synthetic("pd", "pd", "none", [1e-4, 2e-4], [11.0, 0.3]),
+        synthetic("pd_jet", "pd", "paper", [2e-4, 3e-4], [20.0, 18.0]),
+        synthetic("smc", "smc", "none", [1e-5, 4e-5], [5.5, 0.6]),
+        synthetic("smc_jet", "smc", "paper", [5e-5, 3e-5], [20.0, 9.0]),
+    ]
+}
+
+fn close(a: f64, b: f64, rel: f64) -> bool {
+    (a - b).abs() <= rel * b.abs()
+}
+
+#[test]
+fn stats_are_the_known_amplitudes() {
+    let trace = synthetic("pd", "pd", "none", [1e-4, 2e-4], [11.0, 0.3]);
+    let stats = joint_stats(&trace);
+    assert_eq!(stats.len(), 2);
+    // 10 whole periods of sin² (mean 1/2) over n - 1 samples, plus sin(20π) = 0 at the end.
+    let n = (RATE * SECONDS + 1) as f64;
+    let rms_factor = (0.5 * (n - 1.0) / n).sqrt();
+    for (j, (amp, peak)) in [(1e-4_f64, 11.0), (2e-4_f64, 0.3)].into_iter().enumerate() {
+        let s = stats[j];
+        assert!(close(s.max_abs_error_deg, amp.to_degrees(), 1e-9), "{s:?}");
+        assert!(
+            close(s.rms_error_deg, amp.to_degrees() * rms_factor, 1e-9),
+            "{s:?}"
+        );
+        assert!(close(s.peak_abs_torque_nm, peak, 1e-12), "{s:?}");
+    }
+}
+
+#[test]
+fn summary_lists_every_experiment_with_the_paper_numbers() {
+    let traces = four();
+    let md = summary_markdown(&traces);
+    for trace in &traces {
+        for (j, s) in joint_stats(trace).iter().enumerate() {
+            let name = &trace.joint_names[j];
+            let row = md
+                .lines()
+                .find(|l| {
+                    let cells: Vec<&str> = l.split('|').map(str::trim).collect();
+                    cells.get(1) == Some(&trace.experiment.as_str())
+                        && cells.get(4) == Some(&name.as_str())
+                })
+                .unwrap_or_else(|| panic!("no row for {} {name}:\n{md}", trace.experiment));
+            for v in [s.max_abs_error_deg, s.rms_error_deg, s.peak_abs_torque_nm] {
+                assert!(row.contains(&format!("{v:.3e}")), "{v:.3e} not in {row}");
+            }
+        }
+    }
+    // The paper's numbers sit next to ours; the garbled SMC sentence is flagged.
+    assert!(md.contains("≈7×10⁻³ [P1]"), "{md}");
+    assert!(md.contains("0.005 … 0.014 [P1]"), "{md}");
+    assert!(md.contains("≈20 [P2]"), "{md}");
+    assert!(md.contains("ambiguous: (a)"), "{md}");
+    assert!(md.contains("[S1] \"Figure 14 and 16"), "{md}");
+    // Same traces, same text.
+    assert_eq!(md, summary_markdown(&traces));
+}
+
+#[test]
+fn ratio_table_divides_smc_by_pd_with_the_same_jet() {
+    let traces = four();
+    let rows = ratios(&traces);
+    let expected = [
+        ("smc", "pd", 0, 0.1, 0.5),
+        ("smc", "pd", 1, 0.2, 2.0),
+        ("smc_jet", "pd_jet", 0, 0.25, 1.0),
+        ("smc_jet", "pd_jet", 1, 0.1, 0.5),
+    ];
+    assert_eq!(rows.len(), expected.len(), "{rows:?}");
+    for (r, (smc, pd, joint, e, tau)) in rows.iter().zip(expected) {
+        assert_eq!((r.smc.as_str(), r.pd.as_str(), r.joint), (smc, pd, joint));
+        assert!(close(r.max_error.unwrap(), e, 1e-9), "{r:?}");
+        assert!(close(r.peak_torque.unwrap(), tau, 1e-12), "{r:?}");
+    }
+    let md = summary_markdown(&traces);
+    let ratio_row = |smc: &str, joint: &str| {
+        md.lines()
+            .find(|l| {
+                let cells: Vec<&str> = l.split('|').map(str::trim).collect();
+                cells.len() == 9 && cells[1] == smc && cells[3] == joint
+            })
+            .unwrap_or_else(|| panic!("no ratio row {smc} {joint}:\n{md}"))
+            .split('|')
+            .map(|c| c.trim().to_string())
+            .collect::<Vec<_>>()
+    };
+    let row = ratio_row("smc_jet", "yaw");
+    assert_eq!(
+        &row[4..8],
+        ["0.250", "1.000", "0.220 (a)", "1.000"],
+        "{row:?}"
+    );
+    let row = ratio_row("smc_jet", "pitch");
+    assert_eq!(
+        &row[4..8],
+        ["0.100", "0.500", "0.134 (a)", "1.000"],
+        "{row:?}"
+    );
+    let row = ratio_row("smc", "yaw");
+    assert_eq!(
+        &row[4..8],
+        ["0.100", "0.500", "— (0/0)", "1.000"],
+        "{row:?}"
+    );
+}
+
+#[test]
+fn missing_experiments_are_skipped() {
+    let only_pd = vec![synthetic("pd", "pd", "none", [1e-4, 2e-4], [11.0, 0.3])];
+    assert!(ratios(&only_pd).is_empty());
+    let md = summary_markdown(&only_pd);
+    assert!(md.contains("| pd "), "{md}");
+    assert!(
+        md.contains("(no SMC experiment with a PD counterpart)"),
+        "{md}"
+    );
+    assert!(!md.contains("| smc"), "{md}");
+
+    // A robust SMC run pairs with the PD run of the same name suffix, without paper ratios.
+    let mut traces = four();
+    traces.push(synthetic(
+        "smc_robust_jet",
+        "smc_robust",
+        "paper",
+        [1e-4, 1.5e-4],
+        [10.0, 9.0],
+    ));
+    let robust: Vec<_> = ratios(&traces)
+        .into_iter()
+        .filter(|r| r.smc == "smc_robust_jet")
+        .collect();
+    assert_eq!(robust.len(), 2);
+    assert!(robust.iter().all(|r| r.pd == "pd_jet"));
+    assert!(close(robust[0].max_error.unwrap(), 0.5, 1e-9));
+
+    assert!(summary_markdown(&[]).contains("(no experiments)"));
+}
+
+/// A folder under the system temp dir, removed when dropped.
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(name: &str) -> Self {
+        let dir =
+            std::env::temp_dir().join(format!("fcm-sim-report-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        TempDir(dir)
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn read(path: &Path) -> Vec<u8> {
+    std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+#[test]
+fn figures_are_written_well_formed_and_deterministic() {
+    let mut traces = four();
+    traces.push(synthetic(
+        "smc_robust_jet",
+        "smc_robust",
+        "paper",
+        [1e-4, 1.5e-4],
+        [10.0, 9.0],
+    ));
+    let (a, b) = (TempDir::new("a"), TempDir::new("b"));
+    let written = write_figures(&traces, &a.0).expect("figures written");
+    let again = write_figures(&traces, &b.0).expect("figures written again");
+
+    let mut stems: Vec<String> = traces
+        .iter()
+        .flat_map(|t| {
+            [
+                format!("{}_angles", t.experiment),
+                format!("{}_torques_errors", t.experiment),
+            ]
+        })
+        .collect();
+    stems.push("errors_pd_vs_smc".into());
+    stems.push("errors_pd_vs_smc_jet".into());
+    let expected: Vec<PathBuf> = stems
+        .iter()
+        .flat_map(|s| [a.0.join(format!("{s}.png")), a.0.join(format!("{s}.svg"))])
+        .collect();
+    assert_eq!(written, expected);
+    assert_eq!(again.len(), written.len());
+
+    for (path, other) in written.iter().zip(&again) {
+        let bytes = read(path);
+        match path.extension().and_then(|e| e.to_str()) {
+            Some("png") => assert!(
+                bytes.starts_with(b"\x89PNG\r\n\x1a\n"),
+                "{}",
+                path.display()
+            ),
+            Some("svg") => {
+                let text = std::str::from_utf8(&bytes).expect("SVG is UTF-8 text");
+                assert!(text.trim_start().starts_with("<svg"), "{}", path.display());
+                assert!(text.trim_end().ends_with("</svg>"), "{}", path.display());
+                assert!(text.contains("Figure") || text.contains("not in the paper"));
+                // Decimated: 10 001 samples per series would be far larger.
+                assert!(
+                    bytes.len() < 1_500_000,
+                    "{} is {} bytes",
+                    path.display(),
+                    bytes.len()
+                );
+            }
+            _ => panic!("unexpected file {}", path.display()),
+        }
+        assert!(
+            bytes == read(other),
+            "{} differs when written twice",
+            path.display()
+        );
+    }
+
+    let svg = String::from_utf8(read(&a.0.join("pd_jet_torques_errors.svg"))).unwrap();
+    assert!(
+        svg.contains("Figure 11: Joint torques and position errors"),
+        "{}",
+        &svg[..2000.min(svg.len())]
+    );
+    let svg = String::from_utf8(read(&a.0.join("errors_pd_vs_smc_jet.svg"))).unwrap();
+    assert!(svg.contains("Figure 18: Position errors of the joints"));
+    assert!(svg.contains("robust SMC (smc_robust_jet)"));
+    // Angles figures show both the actual and the desired trajectory.
+    let svg = String::from_utf8(read(&a.0.join("smc_angles.svg"))).unwrap();
+    assert!(svg.contains("Figure 13: Joint angles") && svg.contains("desired q_d"));
+}
+
+#[test]
+fn figures_of_nothing_is_nothing() {
+    let dir = TempDir::new("empty");
+    assert!(write_figures(&[], &dir.0).expect("no figures").is_empty());
+}
+
+/// With `FCM_REPORT_DIR` set, writes the synthetic report there for a look by eye.
+#[test]
+fn report_for_inspection() {
+    let Some(dir) = std::env::var_os("FCM_REPORT_DIR") else {
+        return;
+    };
+    let dir = PathBuf::from(dir);
+    let traces = four();
+    write_figures(&traces, &dir).expect("figures written");
+    std::fs::write(dir.join("summary.md"), summary_markdown(&traces)).expect("summary written");
+}

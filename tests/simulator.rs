@@ -1,0 +1,550 @@
+//! The simulator: integrators against analytic solutions (with measured orders), the closed
+//! loop against linear plants with known responses, the jet models against the paper's
+//! appendix, SMC's boundary layer, PD vs SMC under the jet, and bit-for-bit repeatability.
+
+use std::path::Path;
+
+use fcm::sim::integrate::{dopri5, dopri5_step, rk4, Dopri5Options, Dopri5Stats};
+use fcm::sim::jet::{DisturbanceModel, Jet};
+use fcm::sim::scenario::{load_scenarios, ControllerKind, RawExperiment, Scenario};
+use fcm::sim::simulate::{
+    simulate, Command, Controller, Disturbance, Integrator, Plant, Sampling, Setpoint, Settings,
+};
+use fcm::sim::trace::Trace;
+use fcm_runtime::model::{self, DOF, JET_REACTION_FORCE};
+
+fn scenarios_path() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("models/scenarios.toml")
+}
+
+/// The shipped scenarios with `duration` (and other overrides).
+fn shipped(over: RawExperiment) -> Vec<Scenario> {
+    load_scenarios(&scenarios_path(), &over).expect("models/scenarios.toml loads")
+}
+
+fn with_duration(d: &str) -> RawExperiment {
+    RawExperiment {
+        duration: Some(d.into()),
+        ..RawExperiment::default()
+    }
+}
+
+fn find<'a>(s: &'a [Scenario], name: &str) -> &'a Scenario {
+    s.iter().find(|s| s.name == name).expect(name)
+}
+
+/// A small deterministic generator of test states.
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn angle(&mut self) -> f64 {
+        (self.next() * 2.0 - 1.0) * std::f64::consts::PI
+    }
+}
+
+// ---- integrators ------------------------------------------------------------------------
+
+fn decay(_t: f64, x: &[f64; 1]) -> [f64; 1] {
+    [-x[0]]
+}
+
+fn oscillator(_t: f64, x: &[f64; 2]) -> [f64; 2] {
+    [x[1], -x[0]]
+}
+
+#[test]
+fn rk4_matches_the_runtime_step_and_is_fourth_order() {
+    // the same arithmetic as fcm_runtime's array RK4
+    let a = rk4(&mut oscillator, 0.0, [1.0, 0.0], 0.1, 1);
+    let b = fcm_runtime::integrate::rk4_step(&mut oscillator, 0.0, &[1.0, 0.0], 0.1);
+    assert_eq!(a, b);
+    let err = |n: u32| {
+        let x = rk4(&mut decay, 0.0, [1.0], 1.0, n);
+        (x[0] - (-1.0_f64).exp()).abs()
+    };
+    let order = (err(20) / err(40)).log2();
+    assert!((order - 4.0).abs() < 0.1, "RK4 order {order}");
+    let err = |n: u32| {
+        let x = rk4(&mut oscillator, 0.0, [1.0, 0.0], 2.0, n);
+        (x[0] - 2.0_f64.cos()).hypot(x[1] + 2.0_f64.sin())
+    };
+    let order = (err(16) / err(32)).log2();
+    assert!((order - 4.0).abs() < 0.15, "RK4 order {order}");
+}
+
+#[test]
+fn dormand_prince_is_fifth_order_on_fixed_steps() {
+    let run = |n: u32| {
+        let h = 2.0 / f64::from(n);
+        let mut x = [1.0, 0.0];
+        for i in 0..n {
+            let t = f64::from(i) * h;
+            let k1 = oscillator(t, &x);
+            x = dopri5_step(&mut oscillator, t, &x, &k1, h).x;
+        }
+        (x[0] - 2.0_f64.cos()).hypot(x[1] + 2.0_f64.sin())
+    };
+    let order = (run(10) / run(20)).log2();
+    assert!((order - 5.0).abs() < 0.3, "DP5 order {order}");
+    let order = (run(20) / run(40)).log2();
+    assert!((order - 5.0).abs() < 0.3, "DP5 order {order}");
+    // the embedded estimate is of fourth order: it shrinks ~32x per halving... of h^5 local
+    let est = |h: f64| {
+        let x = [1.0, 0.0];
+        let k1 = oscillator(0.0, &x);
+        let e = dopri5_step(&mut oscillator, 0.0, &x, &k1, h).error;
+        e[0].hypot(e[1])
+    };
+    let local = (est(0.2) / est(0.1)).log2();
+    assert!((local - 5.0).abs() < 0.3, "local error order {local}");
+}
+
+#[test]
+fn adaptive_dormand_prince_reaches_the_requested_tolerance() {
+    let mut previous = f64::INFINITY;
+    for tol in [1e-4, 1e-6, 1e-8, 1e-10] {
+        let o = Dopri5Options {
+            rtol: tol,
+            atol: tol,
+            ..Dopri5Options::default()
+        };
+        let mut stats = Dopri5Stats::default();
+        let mut h = 0.0;
+        let t1 = 10.0;
+        let x = dopri5(&mut oscillator, 0.0, [1.0, 0.0], t1, &o, &mut h, &mut stats).unwrap();
+        let err = (x[0] - t1.cos()).hypot(x[1] + t1.sin());
+        // global error of the order of the tolerance (a few periods of accumulation)
+        assert!(err < 50.0 * tol, "tol {tol}: error {err}");
+        assert!(err < previous, "tightening the tolerance reduces the error");
+        previous = err;
+        assert!(stats.accepted > 0);
+        assert_eq!(stats.evaluations, 1 + 6 * (stats.accepted + stats.rejected));
+        // exponential decay, relative tolerance
+        let mut h = 0.0;
+        let x = dopri5(&mut decay, 0.0, [1.0], 5.0, &o, &mut h, &mut stats).unwrap();
+        assert!((x[0] / (-5.0_f64).exp() - 1.0).abs() < 50.0 * tol);
+    }
+    // a rough first step is rejected and retried
+    let mut stats = Dopri5Stats::default();
+    let mut h = 1.0;
+    let o = Dopri5Options {
+        rtol: 1e-10,
+        atol: 1e-10,
+        ..Dopri5Options::default()
+    };
+    dopri5(
+        &mut oscillator,
+        0.0,
+        [1.0, 0.0],
+        1.0,
+        &o,
+        &mut h,
+        &mut stats,
+    )
+    .unwrap();
+    assert!(stats.rejected >= 1, "{stats:?}");
+}
+
+// ---- linear plants with closed-form responses -------------------------------------------
+
+/// `m x'' = u`.
+struct DoubleIntegrator {
+    m: f64,
+}
+impl Plant<1> for DoubleIntegrator {
+    fn acceleration(&self, _q: &[f64; 1], _qd: &[f64; 1], tau: &[f64; 1]) -> Option<[f64; 1]> {
+        Some([tau[0] / self.m])
+    }
+}
+
+struct LinearPd {
+    kp: f64,
+    kd: f64,
+}
+impl Controller<1> for LinearPd {
+    fn command(&self, q: &[f64; 1], qd: &[f64; 1], des: &Setpoint<1>, _: &[f64; 1]) -> Command<1> {
+        Command {
+            tau: [self.kp * (des.q[0] - q[0]) + self.kd * (des.qd[0] - qd[0])],
+            s: None,
+        }
+    }
+}
+
+struct Constant(f64);
+impl Disturbance<1> for Constant {
+    fn torque(&self, _t: f64, _q: &[f64; 1]) -> [f64; 1] {
+        [self.0]
+    }
+}
+
+fn rest(_t: f64) -> Setpoint<1> {
+    Setpoint {
+        q: [0.0],
+        qd: [0.0],
+        qdd: [0.0],
+    }
+}
+
+fn settings1(duration: f64, sampling: Sampling, integrator: Integrator) -> Settings<1> {
+    Settings {
+        duration,
+        sampling,
+        integrator,
+        torque_limit: None,
+        joint_limits: None,
+        initial_state: None,
+    }
+}
+
+/// Step response of `m x'' + kd x' + kp x = d` from rest (underdamped).
+fn step_response(m: f64, kp: f64, kd: f64, d: f64, t: f64) -> (f64, f64) {
+    let wn = (kp / m).sqrt();
+    let zeta = kd / (2.0 * (kp * m).sqrt());
+    assert!(zeta < 1.0);
+    let wd = wn * (1.0 - zeta * zeta).sqrt();
+    let sigma = zeta * wn;
+    let e = (-sigma * t).exp();
+    let x = d / kp * (1.0 - e * ((wd * t).cos() + sigma / wd * (wd * t).sin()));
+    let v = d / kp * e * (wn * wn / wd) * (wd * t).sin();
+    (x, v)
+}
+
+#[test]
+fn continuous_pd_on_a_double_integrator_matches_its_step_response() {
+    let (m, kp, kd, d) = (2.0, 400.0, 8.0, 5.0);
+    let plant = DoubleIntegrator { m };
+    let pd = LinearPd { kp, kd };
+    for integrator in [
+        Integrator::Rk4 { substeps: 1 },
+        Integrator::Dopri5(Dopri5Options {
+            rtol: 1e-11,
+            atol: 1e-13,
+            ..Dopri5Options::default()
+        }),
+    ] {
+        let run = simulate(
+            &plant,
+            &pd,
+            &Constant(d),
+            rest,
+            &settings1(2.0, Sampling::Continuous(1000.0), integrator),
+            |_| {},
+        )
+        .unwrap();
+        assert_eq!(run.t.len(), 2001);
+        let mut worst = 0.0_f64;
+        for (k, t) in run.t.iter().enumerate() {
+            let (x, v) = step_response(m, kp, kd, d, *t);
+            worst = worst
+                .max((run.q[k][0] - x).abs())
+                .max((run.qd[k][0] - v).abs() / 20.0);
+        }
+        // amplitude d/kp = 1.25e-2
+        assert!(
+            worst < 1e-9,
+            "{}: worst deviation {worst}",
+            integrator.name()
+        );
+    }
+}
+
+#[test]
+fn zero_order_hold_pd_matches_the_exact_discretisation() {
+    // With the torque held, the double integrator is exactly x+ = x + T v + T^2/2m u,
+    // v+ = v + T/m u; RK4 is exact on it (the solution is quadratic in t).
+    let (m, kp, kd, d, rate) = (0.1, 90000.0, 600.0, 3.0, 10_000.0);
+    let run = simulate(
+        &DoubleIntegrator { m },
+        &LinearPd { kp, kd },
+        &Constant(d),
+        rest,
+        &settings1(
+            0.5,
+            Sampling::ZeroOrderHold(rate),
+            Integrator::Rk4 { substeps: 1 },
+        ),
+        |_| {},
+    )
+    .unwrap();
+    let h = 1.0 / rate;
+    let (mut x, mut v) = (0.0_f64, 0.0_f64);
+    for k in 0..run.t.len() {
+        assert!(
+            (run.q[k][0] - x).abs() < 1e-12 * (1.0 + x.abs() * 1e3),
+            "k {k}"
+        );
+        assert!((run.qd[k][0] - v).abs() < 1e-9, "k {k}");
+        let u = -kp * x - kd * v + d;
+        assert_eq!(run.tau[k][0], -kp * run.q[k][0] - kd * run.qd[k][0]);
+        (x, v) = (x + h * v + h * h / (2.0 * m) * u, v + h / m * u);
+    }
+    // and it settles at d / kp
+    let last = run.q.last().unwrap()[0];
+    assert!((last - d / kp).abs() < 1e-9 * d / kp * 1e3);
+}
+
+// ---- the jet ----------------------------------------------------------------------------
+
+#[test]
+fn the_physical_jet_exerts_no_joint_torque_on_the_cannon() {
+    let jet = Jet::paper(DisturbanceModel::Physical);
+    let mut rng = Lcg(7);
+    for _ in 0..1000 {
+        let q = [rng.angle(), rng.angle()];
+        let tau = jet.torque(0.0, &q);
+        for t in tau {
+            assert!(t.abs() < 1e-12 * JET_REACTION_FORCE, "{q:?}: {tau:?}");
+        }
+    }
+    // ... so PD with the physical jet tracks exactly as without it
+    let s = shipped(RawExperiment {
+        duration: Some("0.5 s".into()),
+        disturbance: Some("physical".into()),
+        ..RawExperiment::default()
+    });
+    let with = find(&s, "pd_jet").run(|_| {}).unwrap();
+    let without = find(&shipped(with_duration("0.5 s")), "pd")
+        .run(|_| {})
+        .unwrap();
+    for j in 0..DOF {
+        assert!(with.peak_abs_external_torque(j) < 1e-9);
+        assert!((with.max_abs_error(j) - without.max_abs_error(j)).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn the_paper_jet_reproduces_the_appendix_force_terms() {
+    // Appendix: tau1 contains + F s1 (a1 - L2/2 c2 + a2 c2), tau2 contains
+    // - 1/2 F c1 s2 (L2 - 2 a2); with a1 = 0.1 m, a2 = L2 = 0.27556 m. These are the torques
+    // the actuators supply against the force, i.e. -tau_ext.
+    let (a1, a2, l2) = (0.1, 0.27556, 0.27556);
+    let f = JET_REACTION_FORCE;
+    let jet = Jet::paper(DisturbanceModel::Paper);
+    let mut rng = Lcg(11);
+    for _ in 0..1000 {
+        let q = [rng.angle(), rng.angle()];
+        let (s1, c1, s2, c2) = (q[0].sin(), q[0].cos(), q[1].sin(), q[1].cos());
+        let appendix = [
+            f * s1 * (a1 - l2 / 2.0 * c2 + a2 * c2),
+            -0.5 * f * c1 * s2 * (l2 - 2.0 * a2),
+        ];
+        let tau = jet.torque(0.0, &q);
+        for j in 0..DOF {
+            assert!(
+                (tau[j] + appendix[j]).abs() < 1e-10 * f,
+                "{q:?}: tau_ext {tau:?}, appendix {appendix:?}"
+            );
+        }
+    }
+    // the ramp scales it and reaches full force
+    let ramped = Jet {
+        ramp: fcm::sim::jet::Ramp::Smoothstep { time: 0.5 },
+        ..jet
+    };
+    assert_eq!(ramped.magnitude(0.0), 0.0);
+    assert_eq!(ramped.magnitude(0.25), 0.5 * f);
+    assert_eq!(ramped.magnitude(0.5), f);
+    let q = [0.3, 0.2];
+    assert_eq!(ramped.torque(1.0, &q), jet.torque(0.0, &q));
+}
+
+// ---- the cannon -------------------------------------------------------------------------
+
+#[test]
+fn the_shipped_scenarios_are_the_paper_experiments() {
+    let s = shipped(RawExperiment::default());
+    for (name, c, d) in [
+        ("pd", ControllerKind::Pd, DisturbanceModel::None),
+        ("pd_jet", ControllerKind::Pd, DisturbanceModel::Paper),
+        ("smc", ControllerKind::Smc, DisturbanceModel::None),
+        ("smc_jet", ControllerKind::Smc, DisturbanceModel::Paper),
+    ] {
+        let e = find(&s, name);
+        assert_eq!((e.controller, e.jet.model), (c, d), "{name}");
+        assert_eq!(e.settings.duration, 10.0);
+        assert_eq!(e.settings.sampling, Sampling::ZeroOrderHold(10_000.0));
+        assert!(e.settings.torque_limit.is_none() && e.settings.joint_limits.is_none());
+        let sp = fcm::sim::scenario::setpoint(&e.trajectory, 0.3);
+        let pi = std::f64::consts::PI;
+        assert!((sp.q[0] - 0.1 * (pi * 0.3).sin()).abs() < 1e-15);
+        assert!((sp.q[1] - 0.1 * (pi * 0.3).cos()).abs() < 1e-15);
+    }
+    assert_eq!(find(&s, "pd_jet").jet.force, JET_REACTION_FORCE);
+    let g = find(&s, "pd").pd.unwrap();
+    assert_eq!((g.kp, g.kd), ([90000.0; 2], [600.0; 2]));
+}
+
+#[test]
+fn scenario_errors_name_the_file_and_the_field() {
+    let dir = std::env::temp_dir().join(format!("fcm-sim-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("models/fcm.toml"),
+        dir.join("fcm.toml"),
+    )
+    .unwrap();
+    let check = |text: &str, wants: &[&str]| {
+        let path = dir.join("s.toml");
+        std::fs::write(&path, text).unwrap();
+        let e = load_scenarios(&path, &RawExperiment::default())
+            .unwrap_err()
+            .to_string();
+        for w in wants {
+            assert!(e.contains(w), "{e:?} lacks {w:?}");
+        }
+    };
+    check(
+        "[[experiment]]\nname = \"a\"\ncontroler = \"pd\"\n",
+        &["s.toml", "controler"],
+    );
+    check(
+        "[[experiment]]\nname = \"a\"\nduration = \"10 m\"\n",
+        &["s.toml", "experiment[0]", "`a`", "duration"],
+    );
+    check(
+        "[[experiment]]\nname = \"a\"\ncontrol_rate = \"10 kW\"\n",
+        &["s.toml", "control_rate", "kHz"],
+    );
+    check(
+        "[[experiment]]\nname = \"a\"\ndisturbance = \"wind\"\n",
+        &["disturbance", "physical"],
+    );
+    check(
+        "[[experiment]]\nname = \"a\"\nmodel = \"nope.toml\"\n",
+        &["model", "nope.toml"],
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+fn max_err(t: &Trace) -> [f64; DOF] {
+    core::array::from_fn(|j| t.max_abs_error(j))
+}
+
+#[test]
+fn smc_beats_pd_under_the_jet() {
+    let s = shipped(with_duration("2 s"));
+    let pd = find(&s, "pd_jet").run(|_| {}).unwrap();
+    let smc = find(&s, "smc_jet").run(|_| {}).unwrap();
+    let robust = find(&s, "smc_robust_jet").run(|_| {}).unwrap();
+    let (pd, smc, robust) = (max_err(&pd), max_err(&smc), max_err(&robust));
+    for j in 0..DOF {
+        // the paper's SMC knows the jet: far better; the robust one rejects it by switching
+        assert!(
+            smc[j] < 0.1 * pd[j],
+            "joint {j}: SMC {} vs PD {}",
+            smc[j],
+            pd[j]
+        );
+        assert!(
+            robust[j] < 0.5 * pd[j],
+            "joint {j}: robust SMC {} vs PD {}",
+            robust[j],
+            pd[j]
+        );
+        assert!(pd[j] > 0.0);
+    }
+}
+
+#[test]
+fn smc_reaches_the_boundary_layer_and_stays_in_it() {
+    // Robust SMC (no jet knowledge, 80 % nominal model) under the paper's jet, started off
+    // the trajectory so that s(0) = lambda e(0) is far outside |s| <= phi.
+    let s = shipped(with_duration("1 s"));
+    let mut e = find(&s, "smc_robust_jet").clone();
+    let start = fcm::sim::scenario::setpoint(&e.trajectory, 0.0);
+    e.settings.initial_state = Some([[start.q[0] + 0.05, start.q[1] - 0.05], start.qd]);
+    let phi = e.smc.unwrap().phi;
+    let trace = e.run(|_| {}).unwrap();
+    assert_eq!(trace.s.len(), trace.len());
+    for (j, &phi) in phi.iter().enumerate() {
+        assert!(trace.s[0][j].abs() > 10.0 * phi, "starts outside");
+        let reach = (0..trace.len())
+            .find(|&k| trace.s[k][j].abs() <= phi)
+            .expect("s reaches the boundary layer");
+        assert!(
+            trace.t[reach] < 0.2,
+            "joint {j} reaches at {}",
+            trace.t[reach]
+        );
+        let after = trace.max_abs_s_after(j, trace.t[reach]);
+        eprintln!(
+            "joint {j}: reaches |s| <= phi at {} s, then max |s| = {after}",
+            trace.t[reach]
+        );
+        assert!(after <= phi, "joint {j}: |s| = {after} after reaching");
+    }
+}
+
+#[test]
+fn ten_kilohertz_resolves_the_closed_loop() {
+    // The zero-order hold at 10 kHz agrees with 20 kHz and with the continuous controller.
+    let run = |name: &str, rate: &str, control: Option<&str>| {
+        let s = shipped(RawExperiment {
+            duration: Some("1 s".into()),
+            control_rate: Some(rate.into()),
+            control: control.map(str::to_string),
+            ..RawExperiment::default()
+        });
+        max_err(&find(&s, name).run(|_| {}).unwrap())
+    };
+    for name in ["pd_jet", "pd", "smc_robust_jet"] {
+        let base = run(name, "10 kHz", None);
+        let fine = run(name, "20 kHz", None);
+        let cont = run(name, "10 kHz", Some("continuous"));
+        for j in 0..DOF {
+            let rel = |x: f64| (x - cont[j]).abs() / cont[j];
+            assert!(
+                rel(base[j]) < 0.1,
+                "{name} joint {j}: 10 kHz {} vs continuous {}",
+                base[j],
+                cont[j]
+            );
+            assert!(
+                rel(fine[j]) <= rel(base[j]) + 1e-3,
+                "{name} joint {j}: 20 kHz closer"
+            );
+        }
+    }
+}
+
+#[test]
+fn identical_inputs_give_bit_identical_traces() {
+    let s = shipped(with_duration("0.5 s"));
+    for name in ["pd_jet", "smc_jet"] {
+        let a = find(&s, name).run(|_| {}).unwrap();
+        let b = find(&s, name).run(|_| {}).unwrap();
+        let bits = |t: &Trace| -> Vec<u64> {
+            let mut v: Vec<u64> = t.t.iter().map(|x| x.to_bits()).collect();
+            for m in [&t.q, &t.q_des, &t.qd, &t.tau, &t.tau_ext, &t.s] {
+                v.extend(m.iter().flatten().map(|x| x.to_bits()));
+            }
+            v
+        };
+        assert_eq!(bits(&a), bits(&b), "{name}");
+        assert_eq!(
+            fcm::sim::csv::trace_csv(&a, 10),
+            fcm::sim::csv::trace_csv(&b, 10)
+        );
+    }
+    // and the adaptive integrator agrees with RK4 on the cannon
+    let d = shipped(RawExperiment {
+        duration: Some("0.5 s".into()),
+        integrator: Some("dopri5".into()),
+        ..RawExperiment::default()
+    });
+    let a = max_err(&find(&s, "pd_jet").run(|_| {}).unwrap());
+    let b = max_err(&find(&d, "pd_jet").run(|_| {}).unwrap());
+    for j in 0..DOF {
+        assert!(
+            (a[j] - b[j]).abs() < 1e-3 * a[j],
+            "rk4 {a:?} vs dopri5 {b:?}"
+        );
+    }
+    let _ = model::JOINT_NAMES;
+}
