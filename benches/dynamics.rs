@@ -1,0 +1,108 @@
+//! Run speed of the generated functions per model, next to the in-repo numeric baseline
+//! (`fcm-reference`: recursive Newton-Euler and composite-rigid-body on nalgebra) measured in
+//! the same run, so that the ratio is meaningful on a noisy machine.
+//!
+//! `cargo bench --bench dynamics`; criterion prints the median of each, and the groups are
+//! named `<model>/<function>`.
+
+use std::hint::black_box;
+use std::path::Path;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use fcm_reference::{self as reference, RefModel};
+
+/// 64 fixed pseudo-random states cycled through, as the Pinocchio harness in
+/// ../shared/peers does (splitmix64, so the states are the same on every run).
+fn states<const N: usize>(seed: u64) -> Vec<([f64; N], [f64; N], [f64; N])> {
+    let mut x = seed;
+    let mut next = move || {
+        x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = x;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    (0..64)
+        .map(|_| {
+            let q = std::array::from_fn(|_| std::f64::consts::PI * next());
+            let qd = std::array::from_fn(|_| 2.0 * next());
+            let qdd = std::array::from_fn(|_| 5.0 * next());
+            (q, qd, qdd)
+        })
+        .collect()
+}
+
+fn reference_model(file: &str) -> RefModel {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(file);
+    let model = fcm_codegen::model::load_model(&path).expect("model loads");
+    RefModel::new(&model.chain)
+}
+
+macro_rules! bench_model {
+    ($c:expr, $module:ident, $file:literal) => {{
+        use fcm_test_models::$module as generated;
+        const N: usize = generated::DOF;
+        let s = states::<N>(0x5EED);
+        let r = reference_model($file);
+        let name = stringify!($module);
+        let mut g = $c.benchmark_group(name);
+        let mut i = 0usize;
+        let mut pick = move || {
+            i = (i + 1) & 63;
+            i
+        };
+        g.bench_function("mass_matrix", |b| {
+            b.iter(|| generated::mass_matrix(black_box(&s[pick()].0)))
+        });
+        g.bench_function("coriolis_matrix", |b| {
+            b.iter(|| {
+                let k = pick();
+                generated::coriolis_matrix(black_box(&s[k].0), black_box(&s[k].1))
+            })
+        });
+        g.bench_function("gravity", |b| {
+            b.iter(|| generated::gravity(black_box(&s[pick()].0)))
+        });
+        g.bench_function("mass_coriolis_gravity", |b| {
+            b.iter(|| {
+                let k = pick();
+                generated::mass_coriolis_gravity(black_box(&s[k].0), black_box(&s[k].1))
+            })
+        });
+        g.bench_function("inverse_dynamics", |b| {
+            b.iter(|| {
+                let k = pick();
+                generated::inverse_dynamics(
+                    black_box(&s[k].0),
+                    black_box(&s[k].1),
+                    black_box(&s[k].2),
+                )
+            })
+        });
+        g.bench_function("baseline_rnea", |b| {
+            b.iter(|| {
+                let k = pick();
+                reference::rnea(
+                    &r,
+                    black_box(&s[k].0),
+                    black_box(&s[k].1),
+                    black_box(&s[k].2),
+                )
+            })
+        });
+        g.bench_function("baseline_crba", |b| {
+            b.iter(|| reference::crba(&r, black_box(&s[pick()].0)))
+        });
+        g.finish();
+    }};
+}
+
+fn dynamics(c: &mut Criterion) {
+    bench_model!(c, fcm, "models/fcm.toml");
+    bench_model!(c, puma560, "models/puma560.toml");
+    bench_model!(c, panda, "models/panda.toml");
+}
+
+criterion_group!(benches, dynamics);
+criterion_main!(benches);
