@@ -161,6 +161,28 @@ impl Builder {
         (self.ar.cos(x), self.ar.sin(x))
     }
 
+    /// `(cos theta, sin theta, d)` of joint `k` (1-based) with position symbol `q`:
+    /// `theta = q + theta_offset` for a revolute joint, `d = q + d_offset` for a prismatic one.
+    fn joint_motion(&mut self, joint: &crate::chain::Joint, k: usize, q: Var) -> (Id, Id, Id) {
+        let qv = self.ar.var(q);
+        let (c0, s0) = self.angle(&format!("theta{k}"), &joint.theta);
+        match joint.kind {
+            JointKind::Revolute => {
+                let (cq, sq) = (self.ar.cos(qv), self.ar.sin(qv));
+                // cos(q + t0) = cq c0 - sq s0, sin(q + t0) = sq c0 + cq s0
+                let (x1, x2) = (self.ar.mul(cq, c0), self.ar.mul(sq, s0));
+                let ct = self.ar.sub(x1, x2);
+                let (y1, y2) = (self.ar.mul(sq, c0), self.ar.mul(cq, s0));
+                let st = self.ar.add(y1, y2);
+                (ct, st, self.param(&format!("d{k}"), joint.d))
+            }
+            JointKind::Prismatic => {
+                let off = self.param(&format!("d{k}"), joint.d);
+                (c0, s0, self.ar.add(qv, off))
+            }
+        }
+    }
+
     /// Replaces the angle symbols by their values and re-simplifies.
     fn fold_angles(&mut self, id: Id) -> Id {
         if self.angles.is_empty() || !self.fold {
@@ -279,27 +301,7 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
     for (i, joint) in chain.joints.iter().enumerate() {
         let k = i + 1;
         let (ca, sa) = b.angle(&format!("alpha{k}"), &joint.alpha);
-        let (ct, st, d) = match joint.kind {
-            JointKind::Revolute => {
-                let qv = b.ar.var(q[i]);
-                let (cq, sq) = (b.ar.cos(qv), b.ar.sin(qv));
-                let (c0, s0) = b.angle(&format!("theta{k}"), &joint.theta);
-                // cos(q + t0) = cq c0 - sq s0, sin(q + t0) = sq c0 + cq s0
-                let (a1, a2) = (b.ar.mul(cq, c0), b.ar.mul(sq, s0));
-                let ct = b.ar.sub(a1, a2);
-                let (b1, b2) = (b.ar.mul(sq, c0), b.ar.mul(cq, s0));
-                let st = b.ar.add(b1, b2);
-                let d = b.param(&format!("d{k}"), joint.d);
-                (ct, st, d)
-            }
-            JointKind::Prismatic => {
-                let (c0, s0) = b.angle(&format!("theta{k}"), &joint.theta);
-                let qv = b.ar.var(q[i]);
-                let off = b.param(&format!("d{k}"), joint.d);
-                let d = b.ar.add(qv, off);
-                (c0, s0, d)
-            }
-        };
+        let (ct, st, d) = b.joint_motion(joint, k, q[i]);
         let a = b.param(&format!("a{k}"), joint.a);
         let (local_r, local_p): (M3, V3) = match chain.convention {
             Convention::Standard => {
@@ -764,24 +766,7 @@ fn joint_frames(b: &mut Builder, chain: &Chain, q: &[Var]) -> JointFrames {
                 (b.param(&format!("a{i}"), prev.a), ca, sa)
             }
         };
-        let (ct, st, d) = match joint.kind {
-            JointKind::Revolute => {
-                let qv = b.ar.var(q[i]);
-                let (cq, sq) = (b.ar.cos(qv), b.ar.sin(qv));
-                let (c0, s0) = b.angle(&format!("theta{k}"), &joint.theta);
-                let (x1, x2) = (b.ar.mul(cq, c0), b.ar.mul(sq, s0));
-                let ct = b.ar.sub(x1, x2);
-                let (y1, y2) = (b.ar.mul(sq, c0), b.ar.mul(cq, s0));
-                let st = b.ar.add(y1, y2);
-                (ct, st, b.param(&format!("d{k}"), joint.d))
-            }
-            JointKind::Prismatic => {
-                let (c0, s0) = b.angle(&format!("theta{k}"), &joint.theta);
-                let qv = b.ar.var(q[i]);
-                let off = b.param(&format!("d{k}"), joint.d);
-                (c0, s0, b.ar.add(qv, off))
-            }
-        };
+        let (ct, st, d) = b.joint_motion(joint, k, q[i]);
         let (ct, st, d) = (b.s(ct), b.s(st), b.s(d));
         let rxa = b.rx(ca, sa);
         let nst = b.ar.neg(st);
