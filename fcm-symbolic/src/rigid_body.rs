@@ -40,8 +40,9 @@ pub enum Method {
     /// Composite-rigid-body `M` and recursive Newton-Euler `tau` over symbols, every
     /// intermediate quantity a shared temporary: for long chains.
     Recursive,
-    /// `Lagrangian` up to 4 joints, `Recursive` beyond (where it gives the smaller code
-    /// and the faster derivation on the models shipped).
+    /// `Lagrangian` up to 4 joints with at most one constant angle that is not a multiple
+    /// of 90 degrees, `Recursive` otherwise (where it gives the smaller code and the faster
+    /// derivation).
     Auto,
 }
 
@@ -289,7 +290,19 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
     let lagrangian = match options.method {
         Method::Lagrangian => true,
         Method::Recursive => false,
-        Method::Auto => n <= 4,
+        Method::Auto => {
+            // Each constant angle that is not a multiple of 90 degrees adds a sine-cosine
+            // pair of atoms to every expansion; beyond one of them the expanded forms swell
+            // (a 3-joint arm with generic twists: 7,400 multiplications and 2.7 s against
+            // 400 and 0.2 s recursively).
+            let inexact = chain
+                .joints
+                .iter()
+                .flat_map(|j| [j.alpha, j.theta])
+                .filter(|a| !a.cos_sin().0.is_exact())
+                .count();
+            n <= 4 && inexact <= 1
+        }
     };
 
     // ---- kinematics: world pose of every link frame, joint axes and origins
