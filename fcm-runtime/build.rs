@@ -21,7 +21,9 @@ fn main() {
         }
         Err(e) => {
             // Cargo shows a failing build script's stderr; the previous output stays as it was.
-            eprintln!("error: fcm could not compile the model\n{e}");
+            // Exit (no panic, so no backtrace) with the located diagnostic.
+            eprint!("{}", fcm_codegen::diagnostic::render_compile_error(&e));
+            eprintln!("error: fcm could not compile the model {}", model.display());
             std::process::exit(1);
         }
     }

@@ -86,7 +86,7 @@ pub enum MethodArg {
     Lagrangian,
     /// Composite-rigid-body M and recursive Newton-Euler tau (best for long chains).
     Recursive,
-    /// Lagrangian up to 4 joints, recursive beyond.
+    /// Lagrangian for short chains with right-angle twists, recursive otherwise.
     Auto,
 }
 
@@ -105,9 +105,10 @@ impl MethodArg {
 pub struct Failure(pub String);
 
 fn load(path: &Path) -> Result<Model, Failure> {
-    let model = load_model(path).map_err(|e| Failure(e.to_string()))?;
+    use fcm_codegen::diagnostic::{render_error, render_warning};
+    let model = load_model(path).map_err(|e| Failure(render_error(&e).trim_end().to_string()))?;
     for w in &model.warnings {
-        eprintln!("{w}");
+        eprint!("{}", render_warning(w));
     }
     Ok(model)
 }

@@ -25,6 +25,7 @@
 #![allow(clippy::needless_doctest_main)]
 
 pub mod compile;
+pub mod diagnostic;
 pub mod emit;
 pub mod generate;
 pub mod lower;

@@ -26,7 +26,33 @@
 //!
 //! The loader walks `toml::de::DeTable` (which keeps the byte span of every key and value)
 //! instead of deriving `serde::Deserialize`, so that unit, range and consistency errors are
-//! located as precisely as syntax errors are.
+//! located as precisely as syntax errors are. [`crate::diagnostic`] renders them like a
+//! compiler does.
+//!
+//! # What is rejected, and what is warned
+//!
+//! Rejected: TOML syntax errors; unknown or missing fields; wrong types; NaN and infinity;
+//! unknown units and dimension mismatches (`"90 m"` for an angle); magnitudes beyond
+//! [`MAX_MAGNITUDE`] in SI units; negative mass; an inertia tensor that is not positive
+//! semi-definite or whose moments violate the triangle inequalities; joint limits with
+//! min > max; zero joints; more joints than the limit ([`MAX_JOINTS`] = 32 by default;
+//! [`LoadOptions::max_joints`] sets it for a caller, and `max_joints = N` in `[model]` sets
+//! it for one file); a tool on a link that does not exist; a tool axis that is not a unit
+//! vector; as many links as joints; duplicate names; bad jet and gain values.
+//!
+//! Warned (each warning says how to silence it):
+//! - a centre of mass far outside its link: farther from the link frame origin than
+//!   [`COM_EXTENT_FACTOR`] times the link's extent plus [`COM_EXTENT_MARGIN`], or than
+//!   [`COM_WARNING_DISTANCE`]; silenced per link with `accept_com_outside_link = true`;
+//! - a massless link with inertia; silenced by fixing the mass or the inertia;
+//! - moments no rigid body has, accepted with `accept_infeasible_inertia = true`;
+//! - a mass matrix `M(q)` that is singular somewhere in the joint ranges. The check samples
+//!   the corners and centre of the box of joint limits and 64 pseudo-random points, with a
+//!   small numeric composite-rigid-body computation of its own (not the symbolic
+//!   derivation), and warns when a pivot of `M` is below [`SINGULAR_PIVOT_TOLERANCE`] of its
+//!   largest diagonal entry. Singularities at isolated configurations between samples can be
+//!   missed. Silenced with `accept_singular_mass_matrix = true` in `[model]`, or for a caller
+//!   with [`LoadOptions::check_mass_matrix`].
 
 // A `ModelError` is large (it carries its own copy of the source line) but is built once, on
 // the cold path that ends loading; a plain struct in `Result` keeps the API simple.
@@ -49,8 +75,25 @@ use crate::units::{self, Dimension, Quantity, UnitError};
 pub const MAX_JOINTS: usize = 32;
 
 /// Distance of a centre of mass from its link frame origin beyond which the loader warns
-/// (probably a unit mistake such as `m` for `mm`), in metres.
+/// (probably a unit mistake such as `m` for `mm`), in metres, whatever the link's extent.
 pub const COM_WARNING_DISTANCE: f64 = 10.0;
+
+/// A centre of mass farther than `COM_EXTENT_FACTOR * extent + COM_EXTENT_MARGIN` from its
+/// link frame origin is warned about, where the link's *extent* is the sum of `|a|` and `|d|`
+/// of the two D-H rows next to its frame (and the tool point's distance on the tool's link).
+pub const COM_EXTENT_FACTOR: f64 = 2.0;
+
+/// See [`COM_EXTENT_FACTOR`], in metres.
+pub const COM_EXTENT_MARGIN: f64 = 0.25;
+
+/// The largest magnitude of any quantity in SI units (m, kg, kg m^2, m/s^2, rad, ...).
+/// Larger values are rejected: they are mistakes (a robot a thousand kilometres long), and
+/// the products in the equations would overflow `f32`, or even `f64`.
+pub const MAX_MAGNITUDE: f64 = 1e6;
+
+/// Relative size of the smallest pivot of `M(q)` (against its largest diagonal entry) below
+/// which the loader warns that `M` is singular.
+pub const SINGULAR_PIVOT_TOLERANCE: f64 = 1e-9;
 
 /// Relative tolerance of the inertia checks (positive semi-definiteness and the triangle
 /// inequalities), relative to the largest moment of the tensor.
@@ -58,6 +101,25 @@ pub const INERTIA_TOLERANCE: f64 = 1e-12;
 
 /// Tolerance on `|axis| = 1` for the tool axis.
 pub const AXIS_TOLERANCE: f64 = 1e-9;
+
+/// Options of [`parse_model_with`] and [`load_model_with`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LoadOptions {
+    /// The longest chain accepted (default [`MAX_JOINTS`]); a file can raise or lower its own
+    /// limit with `max_joints = N` in `[model]`.
+    pub max_joints: usize,
+    /// Sample `M(q)` over the joint ranges and warn where it is singular (default `true`).
+    pub check_mass_matrix: bool,
+}
+
+impl Default for LoadOptions {
+    fn default() -> LoadOptions {
+        LoadOptions {
+            max_joints: MAX_JOINTS,
+            check_mass_matrix: true,
+        }
+    }
+}
 
 /// A loaded model file.
 #[derive(Clone, Debug, PartialEq)]
@@ -182,10 +244,13 @@ fn write_diagnostic(
     } else {
         write!(f, "{file}:{line}:{column}: {severity}")?;
     }
+    // The first line is the reason; further lines (`help: ...`) follow the snippet.
+    let mut lines = message.lines();
+    let reason = lines.next().unwrap_or("");
     if field.is_empty() {
-        write!(f, ": {message}")?;
+        write!(f, ": {reason}")?;
     } else {
-        write!(f, " in `{field}`: {message}")?;
+        write!(f, " in `{field}`: {reason}")?;
     }
     if let (Some(text), true) = (source_text, line > 0) {
         let gutter = line.to_string();
@@ -215,6 +280,9 @@ fn write_diagnostic(
             "\n{pad} |\n{gutter} | {text}\n{pad} | {indent}{}",
             "^".repeat(width)
         )?;
+    }
+    for note in lines {
+        write!(f, "\n{note}")?;
     }
     Ok(())
 }
@@ -258,9 +326,17 @@ impl fmt::Display for ModelWarning {
 
 /// Reads and parses a model file. The path as displayed becomes [`Model::source_name`].
 pub fn load_model(path: &Path) -> std::result::Result<Model, ModelError> {
+    load_model_with(path, &LoadOptions::default())
+}
+
+/// [`load_model`] with options.
+pub fn load_model_with(
+    path: &Path,
+    options: &LoadOptions,
+) -> std::result::Result<Model, ModelError> {
     let name = path.display().to_string();
     match std::fs::read_to_string(path) {
-        Ok(text) => parse_model(&text, &name),
+        Ok(text) => parse_model_with(&text, &name, options),
         Err(e) => Err(ModelError {
             file: name,
             line: 0,
@@ -275,10 +351,20 @@ pub fn load_model(path: &Path) -> std::result::Result<Model, ModelError> {
 
 /// Parses the text of a model file; `source_name` is used in messages.
 pub fn parse_model(text: &str, source_name: &str) -> std::result::Result<Model, ModelError> {
+    parse_model_with(text, source_name, &LoadOptions::default())
+}
+
+/// [`parse_model`] with options.
+pub fn parse_model_with(
+    text: &str,
+    source_name: &str,
+    options: &LoadOptions,
+) -> std::result::Result<Model, ModelError> {
     let mut loader = Loader {
         src: text,
         file: source_name,
         warnings: Vec::new(),
+        options: *options,
     };
     let root = match DeTable::parse(text) {
         Ok(root) => root,
@@ -372,6 +458,7 @@ struct Loader<'s> {
     src: &'s str,
     file: &'s str,
     warnings: Vec<ModelWarning>,
+    options: LoadOptions,
 }
 
 impl Loader<'_> {
@@ -573,13 +660,36 @@ impl Loader<'_> {
     fn si(&self, v: &Value<'_>, field: &str, dim: Dimension) -> Result<Number> {
         let q = self.quantity(v, field, dim)?;
         // Only angles can carry degrees, and they are read by `angle`.
-        q.exact_si()
+        let x = q
+            .exact_si()
             .or_else(|| Number::float(q.to_si_f64()))
-            .ok_or_else(|| self.error(v.span(), field, "value is not finite"))
+            .ok_or_else(|| self.error(v.span(), field, "value is not finite"))?;
+        self.check_magnitude(v, field, x.to_f64(), dim)?;
+        Ok(x)
+    }
+
+    /// Rejects non-finite values and values beyond [`MAX_MAGNITUDE`].
+    fn check_magnitude(&self, v: &Value<'_>, field: &str, x: f64, dim: Dimension) -> Result<()> {
+        if !x.is_finite() {
+            return Err(self.error(v.span(), field, "value is not finite"));
+        }
+        if x.abs() > MAX_MAGNITUDE {
+            return Err(self.error(
+                v.span(),
+                field,
+                format!(
+                    "{x:e} {} is out of range: quantities must be at most {MAX_MAGNITUDE:e} in SI \
+                     units (check the unit or the exponent)",
+                    dim.si_unit()
+                ),
+            ));
+        }
+        Ok(())
     }
 
     fn angle(&self, v: &Value<'_>, field: &str) -> Result<Angle> {
         let q = self.quantity(v, field, Dimension::ANGLE)?;
+        self.check_magnitude(v, field, q.to_si_f64(), Dimension::ANGLE)?;
         Ok(match q.degree_power {
             1 => Angle::Degrees(q.value),
             _ => Angle::Radians(q.to_si_f64()),
@@ -663,7 +773,36 @@ impl Loader<'_> {
 
         let (mv, mpath) = self.required(root, "model")?;
         let mt = self.table(mv, mpath)?;
-        self.check_keys(&mt, &["name", "convention", "gravity"])?;
+        self.check_keys(
+            &mt,
+            &[
+                "name",
+                "convention",
+                "gravity",
+                "max_joints",
+                "accept_singular_mass_matrix",
+            ],
+        )?;
+        let max_joints = match self.optional(&mt, "max_joints") {
+            Some((v, f)) => {
+                let n = self.plain_number(v, &f)?;
+                match n.as_integer() {
+                    Some(k) if k >= 1 => usize::try_from(k).unwrap_or(usize::MAX),
+                    _ => {
+                        return Err(self.error(
+                            v.span(),
+                            &f,
+                            format!("max_joints must be a positive integer, found {n}"),
+                        ))
+                    }
+                }
+            }
+            None => self.options.max_joints,
+        };
+        let accept_singular = match self.optional(&mt, "accept_singular_mass_matrix") {
+            Some((v, f)) => self.boolean(v, &f)?,
+            None => false,
+        };
         let (v, f) = self.required(&mt, "name")?;
         let name = self.string(v, &f)?.to_string();
         let (v, f) = self.required(&mt, "convention")?;
@@ -689,12 +828,20 @@ impl Loader<'_> {
         if jitems.is_empty() {
             return Err(self.error(jv.span(), &jpath, "a model needs at least one joint"));
         }
-        if jitems.len() > MAX_JOINTS {
+        if jitems.len() > max_joints {
+            let at = jitems
+                .get(max_joints)
+                .map(|v| v.span())
+                .unwrap_or(jv.span());
             return Err(self.error(
-                jv.span(),
+                at,
                 &jpath,
                 format!(
-                    "{} joints; at most {MAX_JOINTS} are supported (MAX_JOINTS)",
+                    "{} joints; at most {max_joints} are supported (MAX_JOINTS): the symbolic \
+                     derivation grows quickly with the number of joints\n\
+                     help: if the chain is really this long, raise the limit with \
+                     `max_joints = {}` in [model]",
+                    jitems.len(),
                     jitems.len()
                 ),
             ));
@@ -722,8 +869,11 @@ impl Loader<'_> {
             ));
         }
         let mut links = Vec::with_capacity(litems.len());
+        let mut com_checks = Vec::with_capacity(litems.len());
         for (i, item) in litems.iter().enumerate() {
-            links.push(self.link(item, i)?);
+            let (link, check) = self.link(item, i)?;
+            links.push(link);
+            com_checks.push(check);
         }
         self.unique_names(jitems, "joints", joints.iter().map(|j| j.name.as_str()))?;
         self.unique_names(litems, "links", links.iter().map(|l| l.name.as_str()))?;
@@ -748,6 +898,27 @@ impl Loader<'_> {
             gravity,
             tool,
         };
+        self.check_com_extents(&chain, &com_checks);
+        if self.options.check_mass_matrix && !accept_singular {
+            if let Some((j, q)) = singular_mass_matrix(&chain) {
+                let span = jitems.get(j).map(|v| v.span()).unwrap_or(jv.span());
+                let q: Vec<String> = q.iter().map(|x| format!("{x:.3}")).collect();
+                self.warn(
+                    span,
+                    &format!("joints[{j}]"),
+                    format!(
+                        "the mass matrix M(q) is singular at q = [{}]: moving joint {} there \
+                         accelerates no mass or inertia that the joints before it do not \
+                         (forward dynamics M^-1 is undefined)\n\
+                         help: give the links moved by this joint mass or inertia about its \
+                         axis (e.g. the rotor inertia), or silence this with \
+                         `accept_singular_mass_matrix = true` in [model]",
+                        q.join(", "),
+                        j + 1
+                    ),
+                );
+            }
+        }
         Ok((chain, jet, control))
     }
 
@@ -833,7 +1004,7 @@ impl Loader<'_> {
         })
     }
 
-    fn link(&mut self, v: &Value<'_>, i: usize) -> Result<Link> {
+    fn link(&mut self, v: &Value<'_>, i: usize) -> Result<(Link, ComCheck)> {
         let t = self.table(v, format!("links[{i}]"))?;
         self.check_keys(
             &t,
@@ -843,8 +1014,13 @@ impl Loader<'_> {
                 "com",
                 "inertia",
                 "accept_infeasible_inertia",
+                "accept_com_outside_link",
             ],
         )?;
+        let accept_com = match self.optional(&t, "accept_com_outside_link") {
+            Some((v, f)) => self.boolean(v, &f)?,
+            None => false,
+        };
         let accept_infeasible = match self.optional(&t, "accept_infeasible_inertia") {
             Some((v, f)) => self.boolean(v, &f)?,
             None => false,
@@ -887,7 +1063,12 @@ impl Loader<'_> {
             self.warn(
                 e.span.clone().unwrap_or(it.span.clone()),
                 &e.field,
-                format!("{} (accepted: accept_infeasible_inertia = true)", e.message),
+                format!(
+                    "{} (accepted: accept_infeasible_inertia = true)\n\
+                     help: to silence this, give moments a rigid body can have and remove \
+                     `accept_infeasible_inertia`",
+                    e.message
+                ),
             );
         }
 
@@ -896,30 +1077,52 @@ impl Loader<'_> {
             self.warn(
                 mv.span(),
                 &mf,
-                "massless link with nonzero inertia; the inertia is kept, but check the mass",
+                "massless link with nonzero inertia; the inertia is kept, but check the mass\n\
+                 help: to silence this, give the link its mass, or set its inertia to zero",
             );
         }
-        let r = com
-            .iter()
-            .map(|x| x.to_f64() * x.to_f64())
-            .sum::<f64>()
-            .sqrt();
-        if r > COM_WARNING_DISTANCE {
-            self.warn(
-                cv.span(),
-                &cf,
-                format!(
-                    "centre of mass is {r:.3} m from the link frame origin (more than \
-                     {COM_WARNING_DISTANCE} m); check the unit"
-                ),
-            );
+        let check = ComCheck {
+            span: cv.span(),
+            field: cf,
+            accept: accept_com,
+        };
+        Ok((
+            Link {
+                name,
+                mass,
+                com,
+                inertia,
+            },
+            check,
+        ))
+    }
+
+    /// Warns about centres of mass far outside their link: farther from the link frame origin
+    /// than [`COM_WARNING_DISTANCE`], or than [`COM_EXTENT_FACTOR`] times the link's extent
+    /// plus [`COM_EXTENT_MARGIN`].
+    fn check_com_extents(&mut self, chain: &Chain, checks: &[ComCheck]) {
+        for (i, (link, check)) in chain.links.iter().zip(checks).enumerate() {
+            if check.accept {
+                continue;
+            }
+            let r = norm(&link.com);
+            let extent = link_extent(chain, i);
+            let bound = (COM_EXTENT_FACTOR * extent + COM_EXTENT_MARGIN).min(COM_WARNING_DISTANCE);
+            if r > bound {
+                self.warn(
+                    check.span.clone(),
+                    &check.field,
+                    format!(
+                        "the centre of mass is {r:.3} m from the link frame origin, far outside \
+                         the link (its joints' |a| and |d| add up to {extent:.3} m); check the \
+                         unit, and that `com` is in link {}'s own D-H frame\n\
+                         help: if this is intended, silence it with \
+                         `accept_com_outside_link = true` in this [[links]] table",
+                        i + 1
+                    ),
+                );
+            }
         }
-        Ok(Link {
-            name,
-            mass,
-            com,
-            inertia,
-        })
     }
 
     /// Positive semi-definite, triangle inequalities on the diagonal, and physical
@@ -1105,6 +1308,232 @@ fn not_psd(m: &[[f64; 3]; 3], tol: f64) -> Option<String> {
         return Some(format!("its determinant {det:e} is negative"));
     }
     None
+}
+
+/// Where a link's centre of mass was written, for the extent check made once the whole
+/// chain is known.
+struct ComCheck {
+    span: Range<usize>,
+    field: String,
+    /// `accept_com_outside_link = true`.
+    accept: bool,
+}
+
+fn norm(v: &[Number; 3]) -> f64 {
+    v.iter()
+        .map(|x| x.to_f64() * x.to_f64())
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// The size of link `i`: `|a| + |d|` of the D-H rows on either side of its frame (a
+/// prismatic joint's `d` includes the larger end of its travel), plus the tool point's
+/// distance on the tool's link.
+fn link_extent(chain: &Chain, i: usize) -> f64 {
+    let row = |k: usize| -> f64 {
+        chain.joints.get(k).map_or(0.0, |j| {
+            let d = match j.kind {
+                JointKind::Prismatic => {
+                    let d0 = j.d.to_f64();
+                    (d0 + j.limits[0]).abs().max((d0 + j.limits[1]).abs())
+                }
+                JointKind::Revolute => j.d.to_f64().abs(),
+            };
+            j.a.to_f64().abs() + d
+        })
+    };
+    let mut extent = row(i) + row(i + 1);
+    if chain.tool.link == i {
+        extent += norm(&chain.tool.point);
+    }
+    extent
+}
+
+/// 4x4 homogeneous transforms, row-major.
+type Mat4 = [[f64; 4]; 4];
+
+fn mat_mul(a: &Mat4, b: &Mat4) -> Mat4 {
+    let mut c = [[0.0; 4]; 4];
+    for (r, row) in c.iter_mut().enumerate() {
+        for (k, x) in row.iter_mut().enumerate() {
+            *x = (0..4).map(|m| a[r][m] * b[m][k]).sum();
+        }
+    }
+    c
+}
+
+fn rot_z(t: f64) -> Mat4 {
+    let (s, c) = t.sin_cos();
+    [
+        [c, -s, 0.0, 0.0],
+        [s, c, 0.0, 0.0],
+        [0.0, 0.0, 1.0, 0.0],
+        [0.0, 0.0, 0.0, 1.0],
+    ]
+}
+
+fn rot_x(t: f64) -> Mat4 {
+    let (s, c) = t.sin_cos();
+    [
+        [1.0, 0.0, 0.0, 0.0],
+        [0.0, c, -s, 0.0],
+        [0.0, s, c, 0.0],
+        [0.0, 0.0, 0.0, 1.0],
+    ]
+}
+
+fn trans(x: f64, z: f64) -> Mat4 {
+    [
+        [1.0, 0.0, 0.0, x],
+        [0.0, 1.0, 0.0, 0.0],
+        [0.0, 0.0, 1.0, z],
+        [0.0, 0.0, 0.0, 1.0],
+    ]
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// `M(q)` by summing `m Jv^T Jv + Jw^T R I R^T Jw` over the links: a small numeric composite
+/// rigid-body computation, independent of the symbolic derivation, for the singularity check.
+fn numeric_mass_matrix(chain: &Chain, q: &[f64]) -> Vec<Vec<f64>> {
+    let n = chain.dof();
+    // frames[k] = pose of frame k (frame 0 = base)
+    let mut frames: Vec<Mat4> = Vec::with_capacity(n + 1);
+    let mut pose: Mat4 = trans(0.0, 0.0);
+    frames.push(pose);
+    for (j, qi) in chain.joints.iter().zip(q) {
+        let (theta, d) = match j.kind {
+            JointKind::Revolute => (qi + j.theta.radians(), j.d.to_f64()),
+            JointKind::Prismatic => (j.theta.radians(), qi + j.d.to_f64()),
+        };
+        let (a, alpha) = (j.a.to_f64(), j.alpha.radians());
+        let t = match chain.convention {
+            Convention::Standard => mat_mul(
+                &mat_mul(&rot_z(theta), &trans(0.0, d)),
+                &mat_mul(&trans(a, 0.0), &rot_x(alpha)),
+            ),
+            Convention::Modified => mat_mul(
+                &mat_mul(&rot_x(alpha), &trans(a, 0.0)),
+                &mat_mul(&rot_z(theta), &trans(0.0, d)),
+            ),
+        };
+        pose = mat_mul(&pose, &t);
+        frames.push(pose);
+    }
+    let axis_frame = |j: usize| match chain.convention {
+        Convention::Standard => &frames[j],
+        Convention::Modified => &frames[j + 1],
+    };
+    let z = |f: &Mat4| [f[0][2], f[1][2], f[2][2]];
+    let origin = |f: &Mat4| [f[0][3], f[1][3], f[2][3]];
+    let mut m = vec![vec![0.0; n]; n];
+    for (k, link) in chain.links.iter().enumerate() {
+        let f = &frames[k + 1];
+        let com = link.com.map(|x| x.to_f64());
+        let c: [f64; 3] =
+            std::array::from_fn(|r| (0..3).map(|s| f[r][s] * com[s]).sum::<f64>() + f[r][3]);
+        // R I R^T
+        let inertia = link.inertia.map(|row| row.map(|x| x.to_f64()));
+        let ri: [[f64; 3]; 3] = std::array::from_fn(|r| {
+            std::array::from_fn(|s| (0..3).map(|t| f[r][t] * inertia[t][s]).sum())
+        });
+        let world: [[f64; 3]; 3] = std::array::from_fn(|r| {
+            std::array::from_fn(|s| (0..3).map(|t| ri[r][t] * f[s][t]).sum())
+        });
+        let mass = link.mass.to_f64();
+        let mut jv = vec![[0.0; 3]; k + 1];
+        let mut jw = vec![[0.0; 3]; k + 1];
+        for j in 0..=k {
+            let af = axis_frame(j);
+            let (zj, oj) = (z(af), origin(af));
+            match chain.joints[j].kind {
+                JointKind::Revolute => {
+                    jv[j] = cross(zj, [c[0] - oj[0], c[1] - oj[1], c[2] - oj[2]]);
+                    jw[j] = zj;
+                }
+                JointKind::Prismatic => jv[j] = zj,
+            }
+        }
+        for a in 0..=k {
+            for b in 0..=k {
+                let lin: f64 = (0..3).map(|r| jv[a][r] * jv[b][r]).sum();
+                let ang: f64 = (0..3)
+                    .map(|r| {
+                        (0..3)
+                            .map(|s| jw[a][r] * world[r][s] * jw[b][s])
+                            .sum::<f64>()
+                    })
+                    .sum();
+                m[a][b] += mass * lin + ang;
+            }
+        }
+    }
+    m
+}
+
+/// The first joint whose pivot of an `L D L^T` factorisation of `m` is (relatively) zero.
+fn vanishing_pivot(m: &[Vec<f64>]) -> Option<usize> {
+    let n = m.len();
+    let scale = (0..n).fold(0.0f64, |acc, i| acc.max(m[i][i].abs()));
+    if scale == 0.0 || !scale.is_finite() {
+        return Some(0);
+    }
+    let tol = SINGULAR_PIVOT_TOLERANCE * scale;
+    let mut a: Vec<Vec<f64>> = m.to_vec();
+    for k in 0..n {
+        let p = a[k][k];
+        if p.is_nan() || p <= tol {
+            return Some(k);
+        }
+        let (top, rest) = a.split_at_mut(k + 1);
+        let pivot_row = &top[k];
+        for row in rest.iter_mut() {
+            let f = row[k] / p;
+            for (x, y) in row.iter_mut().zip(pivot_row).skip(k) {
+                *x -= f * y;
+            }
+        }
+    }
+    None
+}
+
+/// Samples the joint ranges (the corners and centre of the box of limits, then
+/// pseudo-random points) and returns the first joint configuration where `M(q)` is singular,
+/// with the joint whose pivot vanishes.
+fn singular_mass_matrix(chain: &Chain) -> Option<(usize, Vec<f64>)> {
+    let n = chain.dof();
+    let limits: Vec<[f64; 2]> = chain.joints.iter().map(|j| j.limits).collect();
+    let mut samples: Vec<Vec<f64>> = Vec::new();
+    samples.push(limits.iter().map(|l| 0.5 * (l[0] + l[1])).collect());
+    let corners = if n <= 6 { 1usize << n } else { 64 };
+    for c in 0..corners {
+        samples.push((0..n).map(|i| limits[i][(c >> (i % 64)) & 1]).collect());
+    }
+    let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+    for _ in 0..64 {
+        samples.push(
+            limits
+                .iter()
+                .map(|l| {
+                    state = state
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    let t = (state >> 11) as f64 / (1u64 << 53) as f64;
+                    l[0] + t * (l[1] - l[0])
+                })
+                .collect(),
+        );
+    }
+    samples.into_iter().find_map(|q| {
+        let m = numeric_mass_matrix(chain, &q);
+        vanishing_pivot(&m).map(|j| (j, q))
+    })
 }
 
 #[cfg(test)]

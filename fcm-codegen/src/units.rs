@@ -303,6 +303,10 @@ pub fn parse_number(text: &str) -> Result<Number, UnitError> {
     match Number::parse_decimal(&cleaned) {
         Some(n) if n.to_f64().is_finite() => Ok(n),
         Some(_) => Err(UnitError::NotFinite(t.to_string())),
+        // A well-formed decimal beyond f64's range (`1e999`) is infinite, not malformed.
+        None if cleaned.parse::<f64>().is_ok_and(|x| x.is_infinite()) => {
+            Err(UnitError::NotFinite(t.to_string()))
+        }
         None => Err(UnitError::MalformedNumber(t.to_string())),
     }
 }

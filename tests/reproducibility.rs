@@ -1,0 +1,250 @@
+//! Reproducible builds: the generated code is byte-identical across runs, processes (each
+//! with its own random `HashMap` seed) and threads; `fcm emit -o FILE` replaces the file
+//! atomically and never leaves a partial or temporary file; and the build script of
+//! `fcm-runtime` reruns exactly when the model or `FCM_MODEL` changes, fails cleanly on a bad
+//! model and then leaves the previously generated file untouched (checked with cargo's own
+//! `-v` output in a separate target directory under `CARGO_TARGET_TMPDIR`, kept between runs
+//! so that only the first run compiles the generator).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, SystemTime};
+
+const MODELS: [&str; 3] = [
+    "models/fcm.toml",
+    "tests/models/rrr_modified.toml",
+    "tests/models/stanford_like.toml",
+];
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn fcm(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_fcm"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("run fcm")
+}
+
+/// A fresh, empty directory under the test target's temporary directory.
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn emit(model: &str) -> Vec<u8> {
+    let out = fcm(&["emit", "--model", model]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out.stdout
+}
+
+#[test]
+fn emit_is_identical_across_processes_and_threads() {
+    for model in MODELS {
+        // Separate processes: std's HashMap seeds are random per process.
+        let runs: Vec<Vec<u8>> = (0..3).map(|_| emit(model)).collect();
+        for r in &runs[1..] {
+            assert!(*r == runs[0], "{model}: `fcm emit` differs between runs");
+        }
+        // Several threads at once in this process, each with its own hash seeds.
+        let path = root().join(model);
+        let label = path.file_name().unwrap().to_string_lossy().into_owned();
+        let threaded: Vec<String> = std::thread::scope(|s| {
+            let handles: Vec<_> = (0..4)
+                .map(|_| {
+                    s.spawn(|| {
+                        let m = fcm_codegen::model::load_model(&path).unwrap();
+                        fcm_codegen::generate_model(&m, &label).code
+                    })
+                })
+                .collect();
+            handles.into_iter().map(|h| h.join().unwrap()).collect()
+        });
+        for code in &threaded {
+            assert!(
+                code.as_bytes() == runs[0].as_slice(),
+                "{model}: generated code differs between threads or from `fcm emit`"
+            );
+        }
+    }
+}
+
+fn leftovers(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n != "out.rs")
+        .collect()
+}
+
+#[test]
+fn emit_output_is_atomic() {
+    let dir = scratch("emit-atomic");
+    let out = dir.join("out.rs");
+    let out_s = out.to_str().unwrap();
+    let want = [emit(MODELS[0]), emit(MODELS[1])];
+
+    let run = fcm(&["emit", "--model", MODELS[0], "-o", out_s]);
+    assert!(run.status.success());
+    assert_eq!(std::fs::read(&out).unwrap(), want[0]);
+    assert!(leftovers(&dir).is_empty(), "{:?}", leftovers(&dir));
+
+    // Unchanged: not rewritten (the modification time stays).
+    let before = std::fs::metadata(&out).unwrap().modified().unwrap();
+    let run = fcm(&["emit", "--model", MODELS[0], "-o", out_s]);
+    assert!(String::from_utf8_lossy(&run.stderr).contains("unchanged"));
+    assert_eq!(std::fs::metadata(&out).unwrap().modified().unwrap(), before);
+
+    // A failing model: an error, the old file intact, no temporary file left.
+    let bad = "tests/bad_models/physics_negative_mass.toml";
+    let run = fcm(&["emit", "--model", bad, "-o", out_s]);
+    assert!(!run.status.success());
+    assert!(String::from_utf8_lossy(&run.stderr).contains("negative mass"));
+    assert_eq!(std::fs::read(&out).unwrap(), want[0]);
+    assert!(leftovers(&dir).is_empty(), "{:?}", leftovers(&dir));
+
+    // A reader never sees a partial file while the output alternates between two models.
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    std::thread::scope(|s| {
+        let reader = s.spawn(|| {
+            let mut reads = 0;
+            while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+                if let Ok(bytes) = std::fs::read(&out) {
+                    assert!(
+                        bytes == want[0] || bytes == want[1],
+                        "a reader saw a partial file ({} bytes)",
+                        bytes.len()
+                    );
+                    reads += 1;
+                }
+            }
+            reads
+        });
+        for i in 0..6 {
+            let run = fcm(&["emit", "--model", MODELS[(i + 1) % 2], "-o", out_s]);
+            assert!(run.status.success());
+        }
+        stop.store(true, std::sync::atomic::Ordering::Relaxed);
+        assert!(reader.join().unwrap() > 0);
+    });
+    assert!(leftovers(&dir).is_empty(), "{:?}", leftovers(&dir));
+}
+
+/// `cargo build -p fcm-runtime -v` with `FCM_MODEL`, in the shared nested target directory.
+fn cargo_build(target: &Path, model: &Path) -> (bool, String) {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let out = Command::new(cargo)
+        .args(["build", "-p", "fcm-runtime", "-v"])
+        .current_dir(root())
+        .env("CARGO_TARGET_DIR", target)
+        .env("FCM_MODEL", model)
+        .env_remove("RUST_BACKTRACE")
+        .output()
+        .expect("run cargo");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// Whether cargo ran fcm-runtime's build script (`Running `.../build-script-build``).
+fn ran_build_script(log: &str) -> bool {
+    log.lines().any(|l| {
+        l.contains("Running") && l.contains("fcm-runtime-") && l.contains("build-script-build")
+    })
+}
+
+/// The generated file of the newest fcm-runtime build-script run.
+fn generated_file(target: &Path) -> PathBuf {
+    let build = target.join("debug/build");
+    std::fs::read_dir(&build)
+        .unwrap()
+        .map(|e| e.unwrap().path().join("out/fcm_model.rs"))
+        .filter(|p| p.is_file())
+        .max_by_key(|p| std::fs::metadata(p).unwrap().modified().unwrap())
+        .expect("a generated fcm_model.rs")
+}
+
+fn touch(path: &Path) {
+    let f = std::fs::File::options().write(true).open(path).unwrap();
+    f.set_modified(SystemTime::now() + Duration::from_secs(2))
+        .unwrap();
+}
+
+#[test]
+fn build_script_reruns_exactly_when_needed_and_fails_cleanly() {
+    let target = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("nested-target");
+    let models = scratch("build-script-models");
+    let model = models.join("model.toml");
+    let good = std::fs::read_to_string(root().join("models/fcm.toml")).unwrap();
+    std::fs::write(&model, &good).unwrap();
+
+    // A good build (slow only the first time: it compiles the generator).
+    let (ok, log) = cargo_build(&target, &model);
+    assert!(ok, "{log}");
+    // Nothing changed: fresh, the build script does not run.
+    let (ok, log) = cargo_build(&target, &model);
+    assert!(ok, "{log}");
+    assert!(log.contains("Fresh fcm-runtime"), "{log}");
+    assert!(!ran_build_script(&log), "{log}");
+
+    // Touching the model reruns the build script; the output is unchanged.
+    let generated = generated_file(&target);
+    let bytes = std::fs::read(&generated).unwrap();
+    touch(&model);
+    let (ok, log) = cargo_build(&target, &model);
+    assert!(ok, "{log}");
+    assert!(ran_build_script(&log), "{log}");
+    assert_eq!(std::fs::read(generated_file(&target)).unwrap(), bytes);
+
+    // Changing the model changes the output.
+    std::fs::write(&model, good.replacen("\"7.55 kg\"", "\"7.65 kg\"", 1)).unwrap();
+    touch(&model);
+    let (ok, log) = cargo_build(&target, &model);
+    assert!(ok, "{log}");
+    assert!(ran_build_script(&log), "{log}");
+    let generated = generated_file(&target);
+    let changed = std::fs::read(&generated).unwrap();
+    assert_ne!(changed, bytes);
+
+    // A bad model: the build fails with the located diagnostic, without a panic, and the
+    // previously generated file is untouched.
+    let bad = "tests/bad_models/dimension_length_for_angle.toml";
+    std::fs::write(&model, std::fs::read(root().join(bad)).unwrap()).unwrap();
+    touch(&model);
+    let (ok, log) = cargo_build(&target, &model);
+    assert!(!ok, "{log}");
+    let text = std::fs::read_to_string(&model).unwrap();
+    let err = fcm_codegen::model::parse_model(&text, &model.display().to_string()).unwrap_err();
+    let expected = fcm_codegen::diagnostic::render_error(&err);
+    assert!(expected.contains("joints[0].alpha"), "{expected}");
+    // cargo indents a build script's stderr; compare line by line.
+    for line in expected.lines().filter(|l| !l.trim().is_empty()) {
+        assert!(log.contains(line), "`{line}` of\n{expected}\nnot in\n{log}");
+    }
+    assert!(!log.contains("panicked"), "{log}");
+    // (cargo's own "note: To improve backtraces for build dependencies" is not a panic)
+    assert!(!log.contains("stack backtrace"), "{log}");
+    assert!(!log.contains("RUST_BACKTRACE"), "{log}");
+    assert_eq!(std::fs::read(&generated).unwrap(), changed);
+
+    // FCM_MODEL pointing elsewhere reruns it; then it is fresh again.
+    let other = models.join("other.toml");
+    std::fs::write(&other, &good).unwrap();
+    let (ok, log) = cargo_build(&target, &other);
+    assert!(ok, "{log}");
+    assert!(ran_build_script(&log), "{log}");
+    let (ok, log) = cargo_build(&target, &other);
+    assert!(
+        ok && log.contains("Fresh fcm-runtime") && !ran_build_script(&log),
+        "{log}"
+    );
+}
