@@ -90,6 +90,9 @@ fn measure(c: &Chain, method: Method, runs: usize) -> (f64, Vec<(String, OpCount
     (times[times.len() / 2], counts)
 }
 
+/// Per formulation, `(joints, seconds, M+C+G multiplications)` points.
+type Series = Vec<(Method, Vec<(usize, f64, usize)>)>;
+
 fn mul(counts: &[(String, OpCounts)], f: &str) -> usize {
     counts
         .iter()
@@ -104,7 +107,7 @@ fn main() {
         "| joints | method | derive + emit (s) | M mul | C mul | G mul | M+C+G mul | tau mul |"
     );
     println!("|---|---|---|---|---|---|---|---|");
-    let mut series: Vec<(Method, Vec<(usize, f64, usize)>)> = vec![
+    let mut series: Series = vec![
         (Method::Lagrangian, Vec::new()),
         (Method::Recursive, Vec::new()),
     ];
@@ -133,7 +136,7 @@ fn main() {
     }
 }
 
-fn plot(series: &[(Method, Vec<(usize, f64, usize)>)]) -> Result<(), Box<dyn std::error::Error>> {
+fn plot(series: &Series) -> Result<(), Box<dyn std::error::Error>> {
     use plotters::prelude::*;
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/growth.svg");
     let root = SVGBackend::new(&path, (720, 420)).into_drawing_area();
