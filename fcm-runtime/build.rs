@@ -13,8 +13,9 @@ fn main() {
     println!("cargo:rerun-if-changed={}", model.display());
     match fcm_codegen::Config::new().model(&model).compile() {
         Ok(compiled) => {
+            // The same rendering as the CLI's, one cargo warning line per line.
             for w in &compiled.warnings {
-                for line in w.to_string().lines() {
+                for line in fcm_codegen::diagnostic::render_warning(w).lines() {
                     println!("cargo:warning={line}");
                 }
             }
