@@ -896,6 +896,29 @@ mod tests {
     }
 
     #[test]
+    fn float_constants_that_cancel_give_the_exact_zero() {
+        // proptest found (x - cos 3) + (cos 3 - y) + x and its re-association as two nodes:
+        // the constants cancelled to a float 0.0 on one side and an exact 0 on the other
+        let mut a = Arena::new();
+        let x = a.named("x", VarKind::Position);
+        let y = a.named("y", VarKind::Position);
+        let three = a.int(3);
+        let c = a.cos(three);
+        let e1 = a.sub(x, c);
+        let f = a.sub(c, y);
+        let left = {
+            let ef = a.add(e1, f);
+            a.add(ef, x)
+        };
+        let right = {
+            let fx = a.add(f, x);
+            a.add(e1, fx)
+        };
+        assert_eq!(left, right);
+        assert_eq!(Number::float(2.0), Some(Number::int(2)));
+    }
+
+    #[test]
     fn exact_constant_folding() {
         let mut a = Arena::new();
         let t = a.num(Number::ratio(1, 10));

@@ -214,13 +214,18 @@ impl Number {
         Number::Rational(Rational::new(num, den).expect("nonzero denominator"))
     }
 
-    /// A float constant; `None` for NaN or infinities.
+    /// A float constant; `None` for NaN or infinities. Integer values (0, 1, -1, ...)
+    /// become exact, so that every value has one representation where it matters for
+    /// canonical forms: a sum's constant 0.98 - 0.98 is the same zero as an exact 0.
     pub fn float(x: f64) -> Option<Number> {
-        if x.is_finite() {
-            Some(Number::Float(if x == 0.0 { 0.0 } else { x }))
-        } else {
-            None
+        if !x.is_finite() {
+            return None;
         }
+        const EXACT: f64 = 9_007_199_254_740_992.0; // 2^53
+        if x.fract() == 0.0 && x.abs() < EXACT {
+            return Some(Number::int(x as i128));
+        }
+        Some(Number::Float(x))
     }
 
     /// Parses a decimal literal exactly (falls back to `f64` if it does not fit `i128`).
@@ -281,7 +286,7 @@ impl Number {
     }
 
     fn from_f64_lossy(x: f64) -> Number {
-        Number::float(x).unwrap_or(Number::Float(0.0))
+        Number::float(x).unwrap_or(Number::ZERO)
     }
 
     /// `self + other`.
