@@ -551,6 +551,34 @@ impl Loader<'_> {
         })
     }
 
+    /// An optional boolean field, `false` when absent.
+    fn flag(&self, t: &Tbl<'_, '_>, key: &str) -> Result<bool> {
+        match self.optional(t, key) {
+            Some((v, f)) => self.boolean(v, &f),
+            None => Ok(false),
+        }
+    }
+
+    /// A string field that must be one of `options`.
+    fn keyword<T: Copy>(
+        &self,
+        v: &Value<'_>,
+        field: &str,
+        what: &str,
+        options: &[(&str, T)],
+    ) -> Result<T> {
+        let text = self.string(v, field)?;
+        if let Some(&(_, x)) = options.iter().find(|(name, _)| *name == text) {
+            return Ok(x);
+        }
+        let names: Vec<String> = options.iter().map(|(n, _)| format!("\"{n}\"")).collect();
+        Err(self.error(
+            v.span(),
+            field,
+            format!("unknown {what} \"{text}\"; expected {}", names.join(" or ")),
+        ))
+    }
+
     fn boolean(&self, v: &Value<'_>, field: &str) -> Result<bool> {
         match v.get_ref() {
             DeValue::Boolean(b) => Ok(*b),
@@ -799,26 +827,19 @@ impl Loader<'_> {
             }
             None => self.options.max_joints,
         };
-        let accept_singular = match self.optional(&mt, "accept_singular_mass_matrix") {
-            Some((v, f)) => self.boolean(v, &f)?,
-            None => false,
-        };
+        let accept_singular = self.flag(&mt, "accept_singular_mass_matrix")?;
         let (v, f) = self.required(&mt, "name")?;
         let name = self.string(v, &f)?.to_string();
         let (v, f) = self.required(&mt, "convention")?;
-        let convention = match self.string(v, &f)? {
-            "standard" => Convention::Standard,
-            "modified" => Convention::Modified,
-            other => {
-                return Err(self.error(
-                    v.span(),
-                    &f,
-                    format!(
-                        "unknown convention \"{other}\"; expected \"standard\" or \"modified\""
-                    ),
-                ))
-            }
-        };
+        let convention = self.keyword(
+            v,
+            &f,
+            "convention",
+            &[
+                ("standard", Convention::Standard),
+                ("modified", Convention::Modified),
+            ],
+        )?;
         let (v, f) = self.required(&mt, "gravity")?;
         let gravity = self.vec3(v, &f, Dimension::ACCELERATION)?;
 
@@ -950,19 +971,15 @@ impl Loader<'_> {
             None => format!("joint{}", i + 1),
         };
         let (v, f) = self.required(&t, "type")?;
-        let kind = match self.string(v, &f)? {
-            "revolute" => JointKind::Revolute,
-            "prismatic" => JointKind::Prismatic,
-            other => {
-                return Err(self.error(
-                    v.span(),
-                    &f,
-                    format!(
-                        "unknown joint type \"{other}\"; expected \"revolute\" or \"prismatic\""
-                    ),
-                ))
-            }
-        };
+        let kind = self.keyword(
+            v,
+            &f,
+            "joint type",
+            &[
+                ("revolute", JointKind::Revolute),
+                ("prismatic", JointKind::Prismatic),
+            ],
+        )?;
         let (v, f) = self.required(&t, "a")?;
         let a = self.si(v, &f, Dimension::LENGTH)?;
         let (v, f) = self.required(&t, "alpha")?;
@@ -1017,14 +1034,8 @@ impl Loader<'_> {
                 "accept_com_outside_link",
             ],
         )?;
-        let accept_com = match self.optional(&t, "accept_com_outside_link") {
-            Some((v, f)) => self.boolean(v, &f)?,
-            None => false,
-        };
-        let accept_infeasible = match self.optional(&t, "accept_infeasible_inertia") {
-            Some((v, f)) => self.boolean(v, &f)?,
-            None => false,
-        };
+        let accept_com = self.flag(&t, "accept_com_outside_link")?;
+        let accept_infeasible = self.flag(&t, "accept_infeasible_inertia")?;
         let name = match self.optional(&t, "name") {
             Some((v, f)) => self.string(v, &f)?.to_string(),
             None => format!("link{}", i + 1),
