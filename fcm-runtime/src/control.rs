@@ -124,9 +124,9 @@ mod tests {
         };
         let out = smc(&gains, &nominal, &q, &qd, &des);
         let tau = model::inverse_dynamics(&q, &qd, &des.qdd);
-        for i in 0..DOF {
-            assert_eq!(out.s[i], 0.0);
-            assert!((out.tau[i] - tau[i]).abs() < 1e-12);
+        for ((s, got), want) in out.s.iter().zip(out.tau).zip(tau) {
+            assert_eq!(*s, 0.0);
+            assert!((got - want).abs() < 1e-12);
         }
     }
 
