@@ -24,6 +24,7 @@ pub mod control;
 pub mod dynamics;
 pub mod integrate;
 pub mod real;
+pub mod trig;
 
 pub use real::Real;
 

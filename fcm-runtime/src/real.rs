@@ -2,8 +2,9 @@
 
 use core::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
 
-/// A real scalar: `f32` or `f64`. Transcendental functions come from `libm`, so the trait
-/// works without `std`.
+/// A real scalar: `f32` or `f64`. Transcendental functions come from `libm`, except the
+/// `f32` sine and cosine, which are [`crate::trig::sin_cos`] (integer arithmetic, the same
+/// bits on every target); so the trait works without `std`.
 pub trait Real:
     Copy
     + PartialOrd
@@ -34,6 +35,17 @@ pub trait Real:
     fn sqrt(self) -> Self;
     /// Absolute value.
     fn abs(self) -> Self;
+    /// `self` clipped to `[-bound, bound]` (`bound >= 0`); NaN stays NaN.
+    #[inline(always)]
+    fn clamp_abs(self, bound: Self) -> Self {
+        if self > bound {
+            bound
+        } else if self < -bound {
+            -bound
+        } else {
+            self
+        }
+    }
 }
 
 impl Real for f64 {
@@ -82,15 +94,15 @@ impl Real for f32 {
     }
     #[inline(always)]
     fn sin(self) -> f32 {
-        libm::sinf(self)
+        crate::trig::sin_cos(self).0
     }
     #[inline(always)]
     fn cos(self) -> f32 {
-        libm::cosf(self)
+        crate::trig::sin_cos(self).1
     }
     #[inline(always)]
     fn sin_cos(self) -> (f32, f32) {
-        libm::sincosf(self)
+        crate::trig::sin_cos(self)
     }
     #[inline(always)]
     fn sqrt(self) -> f32 {
@@ -99,5 +111,17 @@ impl Real for f32 {
     #[inline(always)]
     fn abs(self) -> f32 {
         libm::fabsf(self)
+    }
+    /// Compares bit patterns, which order non-negative floats as their values: two integer
+    /// comparisons instead of two soft-float calls on chips without an FPU.
+    #[inline(always)]
+    fn clamp_abs(self, bound: f32) -> f32 {
+        let bits = self.to_bits();
+        let magnitude = bits & 0x7fff_ffff;
+        if magnitude > bound.to_bits() && magnitude <= 0x7f80_0000 {
+            f32::from_bits(bound.to_bits() | (bits & 0x8000_0000))
+        } else {
+            self
+        }
     }
 }
