@@ -61,15 +61,15 @@ flash_report() {
         $3 ~ /^[tTrR]$/ {
             addr = $1; size = $2 + 0; name = $0; sub(/^[^ ]+ [^ ]+ [^ ]+ /, "", name)
             if (addr in seen) next; seen[addr] = 1
-            if (name ~ /one_smc|fcm_runtime::control::smc|fcm_runtime::model::/) cat = "model + SMC (fcm-runtime)"
+            if (name ~ /one_smc|fcm_runtime::control::([Ss]mc|sat)|fcm_runtime::model::|fcm_runtime::trig::/) cat = "model + SMC + sin_cos (fcm-runtime)"
             else if (name ~ /fcm_runtime::|one_plant_step|one_control_step|experiment::/) cat = "plant, trajectory, jet (fcm-runtime)"
-            else if (name ~ /^libm::/) cat = "libm (sincosf, rem_pio2f, sqrtf)"
+            else if (name ~ /^libm::/) cat = "libm (sqrtf; sincosf, rem_pio2f for |x| >= 64)"
             else if (name ~ /compiler_builtins::float|__aeabi_[fd]|[sd]f[23]$|^__(fix|float|extend|trunc)/) cat = "soft-float (compiler-builtins)"
             else if (name ~ /^core::fmt|^core::num|^<.* as core::fmt|^<core::fmt|cortex_m_semihosting|Lanon|^core::/) cat = "report: fmt + semihosting"
             else cat = "firmware main, runtime, memcpy, other"
             bytes[cat] += size
         }
-        END { for (c in bytes) printf "    %-40s %7d B\n", c, bytes[c] }' | sort -t: -k1,1
+        END { for (c in bytes) printf "    %-48s %7d B\n", c, bytes[c] }' | sort -t: -k1,1
 }
 
 status=0

@@ -64,17 +64,13 @@ pub struct SmcOutput<R> {
 /// `sat(x)`: `x` clipped to `[-1, 1]`.
 #[must_use]
 pub fn sat<R: Real>(x: R) -> R {
-    if x > R::ONE {
-        R::ONE
-    } else if x < -R::ONE {
-        -R::ONE
-    } else {
-        x
-    }
+    x.clamp_abs(R::ONE)
 }
 
 /// Sliding-mode control, paper Eq. 12-16:
 /// `tau = M qdd_des - M lambda (qd - qd_des) + C qd + G - J^T F - K sat(s / phi)`.
+///
+/// Prepares the constants on every call; a fixed-rate loop builds an [`Smc`] once instead.
 #[must_use]
 pub fn smc<R: Real>(
     gains: &SmcGains<R>,
@@ -83,21 +79,59 @@ pub fn smc<R: Real>(
     qd: &[R; DOF],
     des: &Desired<R>,
 ) -> SmcOutput<R> {
-    let (m, bias) = model::mass_matrix_and_bias(q, qd);
-    let ev: [R; DOF] = core::array::from_fn(|i| qd[i] - des.qd[i]);
-    let s: [R; DOF] = core::array::from_fn(|i| ev[i] + gains.lambda[i] * (q[i] - des.q[i]));
-    // a = qdd_des - lambda (qd - qd_des), the acceleration that keeps s constant
-    let a: [R; DOF] = core::array::from_fn(|i| des.qdd[i] - gains.lambda[i] * ev[i]);
-    let tau = core::array::from_fn(|i| {
-        let mut ma = R::ZERO;
-        for (mij, aj) in m[i].iter().zip(a.iter()) {
-            ma += *mij * *aj;
+    Smc::new(gains, nominal.scale).torque(q, qd, des, &nominal.known_external_torque)
+}
+
+/// The sliding-mode law of [`smc`] with its constants prepared once, for a control loop:
+/// `K sat(s / phi)` is evaluated as `s K/phi` clamped to `±K` (a multiply instead of a
+/// division), a unit `scale` costs nothing, and `M a + C qd + G` is the generated, fused
+/// `inverse_dynamics`, which skips the structural zeros of `M`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Smc<R> {
+    lambda: [R; DOF],
+    k: [R; DOF],
+    k_over_phi: [R; DOF],
+    /// `None` for a unit scale.
+    scale: Option<R>,
+}
+
+impl<R: Real> Smc<R> {
+    /// The law for `gains` (all positive, as the model loader checks) on a nominal model
+    /// scaled by `scale` ([`SmcModel::scale`]).
+    #[must_use]
+    pub fn new(gains: &SmcGains<R>, scale: R) -> Self {
+        Smc {
+            lambda: gains.lambda,
+            k: gains.k,
+            k_over_phi: core::array::from_fn(|i| gains.k[i] / gains.phi[i]),
+            scale: if scale == R::ONE { None } else { Some(scale) },
         }
-        nominal.scale * (ma + bias[i])
-            - nominal.known_external_torque[i]
-            - gains.k[i] * sat(s[i] / gains.phi[i])
-    });
-    SmcOutput { tau, s }
+    }
+
+    /// The torque at `(q, qd)` tracking `des`, compensating `known_external_torque`
+    /// ([`SmcModel::known_external_torque`]).
+    #[must_use]
+    pub fn torque(
+        &self,
+        q: &[R; DOF],
+        qd: &[R; DOF],
+        des: &Desired<R>,
+        known_external_torque: &[R; DOF],
+    ) -> SmcOutput<R> {
+        let ev: [R; DOF] = core::array::from_fn(|i| qd[i] - des.qd[i]);
+        let s: [R; DOF] = core::array::from_fn(|i| ev[i] + self.lambda[i] * (q[i] - des.q[i]));
+        // a = qdd_des - lambda (qd - qd_des), the acceleration that keeps s constant
+        let a: [R; DOF] = core::array::from_fn(|i| des.qdd[i] - self.lambda[i] * ev[i]);
+        let id = model::inverse_dynamics(q, qd, &a);
+        let tau = core::array::from_fn(|i| {
+            let nominal = match self.scale {
+                None => id[i],
+                Some(scale) => scale * id[i],
+            };
+            nominal - known_external_torque[i] - (s[i] * self.k_over_phi[i]).clamp_abs(self.k[i])
+        });
+        SmcOutput { tau, s }
+    }
 }
 
 #[cfg(test)]
@@ -127,6 +161,88 @@ mod tests {
         for ((s, got), want) in out.s.iter().zip(out.tau).zip(tau) {
             assert_eq!(*s, 0.0);
             assert!((got - want).abs() < 1e-12);
+        }
+    }
+
+    /// `Smc` against Eq. 12-16 written out with `M`, `C qd + G` and a division by `phi`:
+    /// equal to rounding, in and out of the boundary layer, with and without a scale.
+    #[test]
+    fn smc_is_eq_12_to_16() {
+        let gains = SmcGains {
+            lambda: [800.0, 600.0],
+            k: [500.0, 400.0],
+            phi: [1.0, 0.5],
+        };
+        for (i, scale) in [1.0, 0.8].into_iter().enumerate() {
+            for j in 0..50 {
+                let t = (i * 50 + j) as f64 * 0.37;
+                let q = [0.3 * t.sin(), -0.2 * (1.3 * t).cos()];
+                let qd = [0.5 * (0.7 * t).cos(), 0.4 * t.sin()];
+                let des = Desired {
+                    q: [q[0] + 1e-3 * (2.1 * t).sin(), q[1] - 4e-3 * t.cos()],
+                    qd: [qd[0] - 0.3 * t.cos(), qd[1] + 0.2],
+                    qdd: [1.0, -2.0],
+                };
+                let ext = [0.3 * t, -1.0];
+                let nominal = SmcModel {
+                    scale,
+                    known_external_torque: ext,
+                };
+                let out = smc(&gains, &nominal, &q, &qd, &des);
+                let (m, bias) = model::mass_matrix_and_bias(&q, &qd);
+                for r in 0..DOF {
+                    let ev = qd[r] - des.qd[r];
+                    let s = ev + gains.lambda[r] * (q[r] - des.q[r]);
+                    let a: [f64; DOF] = core::array::from_fn(|c| {
+                        des.qdd[c] - gains.lambda[c] * (qd[c] - des.qd[c])
+                    });
+                    let ma: f64 = (0..DOF).map(|c| m[r][c] * a[c]).sum();
+                    let want = scale * (ma + bias[r]) - ext[r] - gains.k[r] * sat(s / gains.phi[r]);
+                    assert!(
+                        (out.tau[r] - want).abs() < 1e-9 * (1.0 + want.abs()),
+                        "{out:?} vs {want}"
+                    );
+                    assert_eq!(out.s[r], s);
+                }
+            }
+        }
+    }
+
+    /// The `f32` bit-pattern clamp equals the generic comparisons, NaN and signed zeros included.
+    #[test]
+    fn clamp_abs_f32_is_the_comparison() {
+        fn generic(x: f32, b: f32) -> f32 {
+            if x > b {
+                b
+            } else if x < -b {
+                -b
+            } else {
+                x
+            }
+        }
+        let values = [
+            0.0,
+            -0.0,
+            1e-40,
+            -1e-40,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            1.0000001,
+            -1.0000001,
+            3.0,
+            -3.0,
+            f32::MAX,
+            -f32::MAX,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+        ];
+        for &x in &values {
+            for b in [0.0, 1e-40, 1.0, 2.5, f32::MAX, f32::INFINITY] {
+                assert_eq!(x.clamp_abs(b).to_bits(), generic(x, b).to_bits(), "{x} {b}");
+            }
+            assert!(f32::NAN.clamp_abs(x.abs()).is_nan());
         }
     }
 

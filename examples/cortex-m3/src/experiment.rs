@@ -14,7 +14,7 @@
 //! * Plant: the generated forward dynamics under `tau + tau_ext(q)`, RK4 with [`SUBSTEPS`]
 //!   steps per control period.
 
-use fcm_runtime::control::{self, Desired, SmcGains, SmcModel};
+use fcm_runtime::control::{Desired, Smc, SmcGains};
 use fcm_runtime::model::{self, DOF};
 use fcm_runtime::{dynamics, integrate, Real};
 
@@ -115,20 +115,28 @@ pub fn jet_torque<R: Real>(q: &[R; DOF]) -> [R; DOF] {
     model::com_force_torque(q, &[z, z, z, R::lit(model::JET_REACTION_FORCE), z, z])
 }
 
+/// The paper's SMC law on the exact model (scale 1), prepared once before the loop.
+#[inline(always)]
+pub fn law<R: Real>() -> Smc<R> {
+    Smc::new(&gains(), R::ONE)
+}
+
 /// One control step at `t` on the measured state `x`: the SMC torque (paper variant,
 /// compensating the known jet torque), and the desired state it tracked.
 #[inline(always)]
-pub fn control_step<R: Real>(t: R, x: &State<R>, probe: &mut impl Probe) -> ([R; DOF], Desired<R>) {
+pub fn control_step<R: Real>(
+    law: &Smc<R>,
+    t: R,
+    x: &State<R>,
+    probe: &mut impl Probe,
+) -> ([R; DOF], Desired<R>) {
     let q = [x[0], x[1]];
     let qd = [x[2], x[3]];
     let des = desired(t);
     probe.mark(Some(Phase::Trajectory));
-    let nominal = SmcModel {
-        scale: R::ONE,
-        known_external_torque: jet_torque(&q),
-    };
+    let known_external_torque = jet_torque(&q);
     probe.mark(Some(Phase::JetTorque));
-    let out = control::smc(&gains(), &nominal, &q, &qd, &des);
+    let out = law.torque(&q, &qd, &des, &known_external_torque);
     probe.mark(Some(Phase::Smc));
     (out.tau, des)
 }
@@ -175,6 +183,7 @@ pub fn run<R: Real>(steps: u32, probe: &mut impl Probe) -> Summary<R> {
     let mut max_abs_error = [R::ZERO; DOF];
     let mut peak_abs_tau = [R::ZERO; DOF];
     let mut ok = true;
+    let law = law::<R>();
     let track = |x: &State<R>, des: &Desired<R>, max: &mut [R; DOF]| {
         for i in 0..DOF {
             let e = (x[i] - des.q[i]).abs();
@@ -187,7 +196,7 @@ pub fn run<R: Real>(steps: u32, probe: &mut impl Probe) -> Summary<R> {
     for k in 0..steps {
         let t = R::lit(f64::from(k)) * dt;
         probe.mark(None);
-        let (tau, des) = control_step(t, &x, probe);
+        let (tau, des) = control_step(&law, t, &x, probe);
         // sample k: the state the controller measured, against its desired state
         track(&x, &des, &mut max_abs_error);
         x = plant_step(t, &x, &tau, dt, &mut ok);

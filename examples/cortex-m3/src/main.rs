@@ -28,6 +28,7 @@ use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
 
 use experiment::{Phase, Probe, State, PHASES};
+use fcm_runtime::control::{Desired, Smc};
 
 /// Control steps to run: the paper's 10 s, or 1 s with the `short` feature.
 const STEPS: u32 = if cfg!(feature = "short") {
@@ -159,31 +160,17 @@ fn stack_used(bottom: usize, sp: usize) -> usize {
 
 /// One control step on the measured state: trajectory, known jet torque, SMC.
 #[inline(never)]
-fn one_control_step(t: f32, x: &State<f32>) -> [f32; 2] {
-    experiment::control_step(t, x, &mut ()).0
+fn one_control_step(law: &Smc<f32>, t: f32, x: &State<f32>) -> [f32; 2] {
+    experiment::control_step(law, t, x, &mut ()).0
 }
 
-/// The SMC law alone on the generated model (`mass_matrix_and_bias` + Eq. 12-16): what
-/// the firmware of the paper's controller runs per step besides its trajectory and sensors.
+/// The SMC law alone on the generated model (`inverse_dynamics` + Eq. 12-16): what the
+/// firmware of the paper's controller runs per step besides its trajectory and sensors.
 #[inline(never)]
-fn one_smc(x: &State<f32>, des: &fcm_runtime::control::Desired<f32>, ext: &[f32; 2]) -> [f32; 2] {
-    let nominal = fcm_runtime::control::SmcModel {
-        scale: 1.0,
-        known_external_torque: *ext,
-    };
+fn one_smc(law: &Smc<f32>, x: &State<f32>, des: &Desired<f32>, ext: &[f32; 2]) -> [f32; 2] {
     let q = [x[0], x[1]];
     let qd = [x[2], x[3]];
-    fcm_runtime::control::smc(&experiment::gains(), &nominal, &q, &qd, des).tau
-}
-
-/// What an `f32`-only sin/cos kernel costs (|x| <= pi/4, Taylor to x^7 / x^8, no range
-/// reduction): for comparison with libm's `sincosf`, which evaluates in `f64`.
-#[inline(never)]
-fn sincos_f32_kernel(x: f32) -> (f32, f32) {
-    let x2 = x * x;
-    let s = x * (1.0 + x2 * (-1.0 / 6.0 + x2 * (1.0 / 120.0 + x2 * (-1.0 / 5040.0))));
-    let c = 1.0 + x2 * (-0.5 + x2 * (1.0 / 24.0 + x2 * (-1.0 / 720.0 + x2 * (1.0 / 40320.0))));
-    (s, c)
+    law.torque(&q, &qd, des, ext).tau
 }
 
 /// One control period of the plant (RK4 on the generated forward dynamics and jet torque).
@@ -287,12 +274,16 @@ fn main() -> ! {
         black_box(libm::sinf(black_box(a)));
         black_box(black_box(b));
     });
-    let kernel = ticks_of(N, || {
-        black_box(sincos_f32_kernel(black_box(a)));
+    let fcm_small = ticks_of(N, || {
+        black_box(fcm_runtime::trig::sin_cos(black_box(a)));
         black_box(black_box(b));
     });
+    let fcm_large = ticks_of(N, || {
+        black_box(fcm_runtime::trig::sin_cos(black_box(b)));
+        black_box(black_box(a));
+    });
     hprintln!(
-        "micro_insn fadd={} fmul={} fdiv={} dadd={} dmul={} sqrtf={} sincosf_0.1={} sincosf_31={} sinf_0.1={} sincos_f32_kernel={}",
+        "micro_insn fadd={} fmul={} fdiv={} dadd={} dmul={} sqrtf={} sincosf_0.1={} sincosf_31={} sinf_0.1={} fcm_sin_cos_0.1={} fcm_sin_cos_31={}",
         per_call(fadd, base),
         per_call(fmul, base),
         per_call(fdiv, base),
@@ -302,17 +293,27 @@ fn main() -> ! {
         per_call(sincos_small, base),
         per_call(sincos_large, base),
         per_call(sin_small, base),
-        per_call(kernel, base)
+        per_call(fcm_small, base),
+        per_call(fcm_large, base)
     );
 
     // ---- peak stack of one control step and one plant step (stack painting) -------------
     let x0 = experiment::initial_state::<f32>();
     let t = black_box(3.3_f32);
     let mut tau = [0.0_f32; 2];
-    let control_stack = peak_stack(|| tau = one_control_step(black_box(t), black_box(&x0)));
+    let law = experiment::law::<f32>();
+    let control_stack =
+        peak_stack(|| tau = one_control_step(black_box(&law), black_box(t), black_box(&x0)));
     let des = experiment::desired(t);
     let ext = experiment::jet_torque(&[x0[0], x0[1]]);
-    let smc_stack = peak_stack(|| tau = one_smc(black_box(&x0), black_box(&des), black_box(&ext)));
+    let smc_stack = peak_stack(|| {
+        tau = one_smc(
+            black_box(&law),
+            black_box(&x0),
+            black_box(&des),
+            black_box(&ext),
+        )
+    });
     let mut x1 = x0;
     let plant_stack = peak_stack(|| x1 = one_plant_step(black_box(t), black_box(&x0), &tau));
     black_box((tau, x1));
