@@ -1,0 +1,192 @@
+//! fcm's generated functions as `extern "C"`, for the Pinocchio benchmark harness of
+//! `../shared/peers` (`bench_pin.cpp`): `scripts/peers.sh` links this staticlib into the
+//! harness, which then times fcm round-robin with Pinocchio on the same 64 states, in the
+//! same process.
+//!
+//! For each model `<m>` (`cannon`, `puma560`, `panda`), with `N` joints:
+//!
+//! * `fcm_<m>_mcg(q, qd, M, C, G)`: `mass_coriolis_gravity`, `M` and `C` row-major `N×N`;
+//! * `fcm_<m>_m(q, M)`, `fcm_<m>_c(q, qd, C)`, `fcm_<m>_g(q, G)`: the three alone;
+//! * `fcm_<m>_id(q, qd, qdd, tau)`: the fused `inverse_dynamics`;
+//! * `fcm_<m>_dof()`: `N`.
+
+/// Reads `N` doubles.
+///
+/// # Safety
+/// `p` points to `N` readable doubles.
+unsafe fn read<const N: usize>(p: *const f64) -> [f64; N] {
+    // SAFETY: the caller guarantees N readable doubles; read_unaligned needs no alignment.
+    unsafe { core::ptr::read_unaligned(p as *const [f64; N]) }
+}
+
+/// Writes a row-major `N×N` matrix.
+///
+/// # Safety
+/// `p` points to `N * N` writable doubles.
+unsafe fn write_matrix<const N: usize>(p: *mut f64, m: &[[f64; N]; N]) {
+    // SAFETY: the caller guarantees N*N writable doubles; [[f64; N]; N] is row-major.
+    unsafe { core::ptr::write_unaligned(p as *mut [[f64; N]; N], *m) }
+}
+
+/// Writes `N` doubles.
+///
+/// # Safety
+/// `p` points to `N` writable doubles.
+unsafe fn write_vector<const N: usize>(p: *mut f64, v: &[f64; N]) {
+    // SAFETY: the caller guarantees N writable doubles.
+    unsafe { core::ptr::write_unaligned(p as *mut [f64; N], *v) }
+}
+
+macro_rules! export {
+    ($module:ident, $dof:ident, $mcg:ident, $m:ident, $c:ident, $g:ident, $id:ident) => {
+        /// The number of joints.
+        #[no_mangle]
+        pub extern "C" fn $dof() -> i32 {
+            fcm_test_models::$module::DOF as i32
+        }
+
+        /// `M`, `C` (row-major) and `G` at `(q, qd)`.
+        ///
+        /// # Safety
+        /// `q`, `qd`, `g` point to `N` doubles, `m` and `c` to `N * N`.
+        #[no_mangle]
+        pub unsafe extern "C" fn $mcg(
+            q: *const f64,
+            qd: *const f64,
+            m: *mut f64,
+            c: *mut f64,
+            g: *mut f64,
+        ) {
+            use fcm_test_models::$module as model;
+            // SAFETY: as documented above.
+            unsafe {
+                let (mm, cc, gg) = model::mass_coriolis_gravity(&read(q), &read(qd));
+                write_matrix(m, &mm);
+                write_matrix(c, &cc);
+                write_vector(g, &gg);
+            }
+        }
+
+        /// `M` (row-major) at `q`.
+        ///
+        /// # Safety
+        /// `q` points to `N` doubles, `m` to `N * N`.
+        #[no_mangle]
+        pub unsafe extern "C" fn $m(q: *const f64, m: *mut f64) {
+            // SAFETY: as documented above.
+            unsafe { write_matrix(m, &fcm_test_models::$module::mass_matrix(&read(q))) }
+        }
+
+        /// `C` (row-major) at `(q, qd)`.
+        ///
+        /// # Safety
+        /// `q`, `qd` point to `N` doubles, `c` to `N * N`.
+        #[no_mangle]
+        pub unsafe extern "C" fn $c(q: *const f64, qd: *const f64, c: *mut f64) {
+            // SAFETY: as documented above.
+            unsafe {
+                let cc = fcm_test_models::$module::coriolis_matrix(&read(q), &read(qd));
+                write_matrix(c, &cc)
+            }
+        }
+
+        /// `G` at `q`.
+        ///
+        /// # Safety
+        /// `q` and `g` point to `N` doubles.
+        #[no_mangle]
+        pub unsafe extern "C" fn $g(q: *const f64, g: *mut f64) {
+            // SAFETY: as documented above.
+            unsafe { write_vector(g, &fcm_test_models::$module::gravity(&read(q))) }
+        }
+
+        /// `tau = M qdd + C qd + G`, fused.
+        ///
+        /// # Safety
+        /// `q`, `qd`, `qdd` and `tau` point to `N` doubles.
+        #[no_mangle]
+        pub unsafe extern "C" fn $id(
+            q: *const f64,
+            qd: *const f64,
+            qdd: *const f64,
+            tau: *mut f64,
+        ) {
+            // SAFETY: as documented above.
+            unsafe {
+                let t = fcm_test_models::$module::inverse_dynamics(&read(q), &read(qd), &read(qdd));
+                write_vector(tau, &t)
+            }
+        }
+    };
+}
+
+export!(
+    fcm,
+    fcm_cannon_dof,
+    fcm_cannon_mcg,
+    fcm_cannon_m,
+    fcm_cannon_c,
+    fcm_cannon_g,
+    fcm_cannon_id
+);
+export!(
+    puma560,
+    fcm_puma560_dof,
+    fcm_puma560_mcg,
+    fcm_puma560_m,
+    fcm_puma560_c,
+    fcm_puma560_g,
+    fcm_puma560_id
+);
+export!(
+    panda,
+    fcm_panda_dof,
+    fcm_panda_mcg,
+    fcm_panda_m,
+    fcm_panda_c,
+    fcm_panda_g,
+    fcm_panda_id
+);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The C entry points write what the generated functions return.
+    #[test]
+    fn entry_points_write_the_generated_values() {
+        let q = [0.3, -0.7, 0.2, 1.1, -0.4, 0.9, 0.5];
+        let qd = [0.1, 0.2, -0.3, 0.4, -0.5, 0.6, -0.7];
+        let qdd = [1.0, -1.0, 0.5, -0.5, 0.25, -0.25, 2.0];
+        let (mut m, mut c, mut g, mut tau) = ([0.0; 49], [0.0; 49], [0.0; 7], [0.0; 7]);
+        assert_eq!(fcm_panda_dof(), 7);
+        // SAFETY: 7 joints; every buffer is large enough.
+        unsafe {
+            fcm_panda_mcg(
+                q.as_ptr(),
+                qd.as_ptr(),
+                m.as_mut_ptr(),
+                c.as_mut_ptr(),
+                g.as_mut_ptr(),
+            );
+            fcm_panda_id(q.as_ptr(), qd.as_ptr(), qdd.as_ptr(), tau.as_mut_ptr());
+        }
+        let (mm, cc, gg) = fcm_test_models::panda::mass_coriolis_gravity(&q, &qd);
+        for i in 0..7 {
+            assert_eq!(g[i], gg[i]);
+            let mut want = gg[i];
+            for j in 0..7 {
+                assert_eq!(m[7 * i + j], mm[i][j]);
+                assert_eq!(c[7 * i + j], cc[i][j]);
+                want += mm[i][j] * qdd[j] + cc[i][j] * qd[j];
+            }
+            assert!((tau[i] - want).abs() < 1e-9 * (1.0 + want.abs()));
+        }
+        let mut m2 = [0.0; 4];
+        // SAFETY: 2 joints.
+        unsafe { fcm_cannon_m(q.as_ptr(), m2.as_mut_ptr()) };
+        assert_eq!(m2[1], 0.0);
+        assert_eq!(fcm_cannon_dof(), 2);
+        assert_eq!(fcm_puma560_dof(), 6);
+    }
+}

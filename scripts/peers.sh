@@ -1,0 +1,208 @@
+#!/usr/bin/env bash
+# Times fcm's generated code next to Pinocchio 4.1 (C++, header-only, -O3 -march=native) and
+# the SymPy-generated C, in one process, round-robin on the same 64 states: the harness of
+# ../shared/peers (bench_pin.cpp), with fcm's functions (the `peers` crate, a staticlib of
+# extern "C" entry points) registered for the cannon, the PUMA 560 and the Panda. Before
+# timing, the harness checks fcm's M, C, G and tau against Pinocchio's at all 64 states.
+#
+#   PY=/path/to/venv/bin/python scripts/peers.sh [BATCHES [CALLS]]   # default 30 100000
+#
+# PY: a python whose environment has `pin==4.1.0 libpinocchio==4.1.0 cmeel-eigen==3.4.1
+# numpy sympy==1.14.0` (python3 -m venv V && V/bin/pip install ... the same).
+# PEERS: the harness to copy (default ../shared/peers, read-only; the copy goes to
+# target/peers). Compiling the harness takes about 3 minutes; a run of 30 batches about 5.
+# Prints a markdown table (also written to target/peers/fcm_vs_peers.md); the raw timings
+# are in target/peers/bench.json and bench.log.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+PEERS="${PEERS:-$ROOT/../shared/peers}"
+PY="${PY:-python3}"
+WORK="$ROOT/target/peers"
+BATCHES="${1:-30}"
+CALLS="${2:-100000}"
+
+step() { printf '==> peers: %s\n' "$*" >&2; }
+[[ -f "$PEERS/bench_pin.cpp" ]] || { echo "peers.sh: no harness at $PEERS" >&2; exit 2; }
+PREFIX=$("$PY" -c "import cmeel, os; print(os.path.join(os.path.dirname(os.path.dirname(cmeel.__file__)), 'cmeel.prefix'))") ||
+    { echo "peers.sh: $PY has no cmeel (pip install pin==4.1.0 libpinocchio==4.1.0 cmeel-eigen==3.4.1 numpy sympy==1.14.0)" >&2; exit 2; }
+
+step "cargo build --release -p fcm-peers"
+(cd "$ROOT" && cargo build --release -q -p fcm-peers)
+LIB="$ROOT/target/release/libfcm_peers.a"
+
+rm -rf "$WORK/harness" && mkdir -p "$WORK/harness" && cp -r "$PEERS"/. "$WORK/harness/"
+chmod -R u+w "$WORK/harness"
+cd "$WORK/harness"
+
+step "registering fcm's functions in bench_pin.cpp"
+"$PY" - <<'EOF'
+import re
+src = open("bench_pin.cpp").read()
+decl = '''
+// ---- fcm (added by fcm's scripts/peers.sh) ----
+extern "C" {
+#define FCM_DECL(m) int fcm_##m##_dof(); \\
+  void fcm_##m##_mcg(const double *, const double *, double *, double *, double *); \\
+  void fcm_##m##_m(const double *, double *); \\
+  void fcm_##m##_c(const double *, const double *, double *); \\
+  void fcm_##m##_g(const double *, double *); \\
+  void fcm_##m##_id(const double *, const double *, const double *, double *);
+FCM_DECL(cannon) FCM_DECL(puma560) FCM_DECL(panda)
+}
+struct FcmFns {
+  const char *model;
+  int (*dof)();
+  void (*mcg)(const double *, const double *, double *, double *, double *);
+  void (*m)(const double *, double *);
+  void (*c)(const double *, const double *, double *);
+  void (*g)(const double *, double *);
+  void (*id)(const double *, const double *, const double *, double *);
+};
+#define FCM_FNS(name, m) {name, fcm_##m##_dof, fcm_##m##_mcg, fcm_##m##_m, fcm_##m##_c, fcm_##m##_g, fcm_##m##_id}
+static const FcmFns FCM_MODELS[] = {FCM_FNS("fcm", cannon), FCM_FNS("puma", puma560), FCM_FNS("panda", panda)};
+'''
+anchor = "using namespace pinocchio;"
+assert anchor in src
+src = src.replace(anchor, decl + anchor, 1)
+
+register = '''
+  // ---- fcm (added by fcm's scripts/peers.sh): check against Pinocchio, then register ----
+  for (const FcmFns &f : FCM_MODELS) {
+    if (name != f.model) continue;
+    if (f.dof() != n) { fprintf(stderr, "fcm %s: %d joints, Pinocchio %d\\n", f.model, f.dof(), n); std::exit(1); }
+    std::vector<double> M(n * n), C(n * n), G(n), T(n), M1(n * n), C1(n * n), G1(n);
+    double err[5] = {0, 0, 0, 0, 0}, scale[5] = {0, 0, 0, 0, 0};
+    auto upd = [](double &e, double &s, double got, double want) {
+      e = std::max(e, std::abs(got - want)); s = std::max(s, std::abs(want));
+    };
+    for (int k = 0; k < NS; ++k) {
+      crba(model, data, S.q[k]);
+      data.M.triangularView<Eigen::StrictlyLower>() = data.M.transpose().triangularView<Eigen::StrictlyLower>();
+      computeCoriolisMatrix(model, data, S.q[k], S.v[k]);
+      computeGeneralizedGravity(model, data, S.q[k]);
+      rnea(model, data, S.q[k], S.v[k], S.a[k]);
+      f.mcg(S.q[k].data(), S.v[k].data(), M.data(), C.data(), G.data());
+      f.id(S.q[k].data(), S.v[k].data(), S.a[k].data(), T.data());
+      f.m(S.q[k].data(), M1.data());
+      f.c(S.q[k].data(), S.v[k].data(), C1.data());
+      f.g(S.q[k].data(), G1.data());
+      for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < n; ++j) {
+          upd(err[0], scale[0], M[i * n + j], data.M(i, j));
+          upd(err[1], scale[1], C[i * n + j], data.C(i, j));
+          upd(err[4], scale[4], M1[i * n + j] + C1[i * n + j], data.M(i, j) + data.C(i, j));
+        }
+        upd(err[2], scale[2], G[i], data.g[i]);
+        upd(err[3], scale[3], T[i], data.tau[i]);
+        upd(err[4], scale[4], G1[i], data.g[i]);
+      }
+    }
+    fprintf(stderr, "check %-6s fcm vs Pinocchio, max|diff|/max|Pinocchio| over %d states: M %.2e C %.2e G %.2e tau %.2e separate %.2e\\n",
+            f.model, NS, err[0] / scale[0], err[1] / scale[1], err[2] / scale[2], err[3] / scale[3], err[4] / scale[4]);
+    for (int t = 0; t < 5; ++t)
+      if (!(err[t] <= 1e-12 * scale[t])) { fprintf(stderr, "fcm %s disagrees with Pinocchio\\n", f.model); std::exit(1); }
+    auto buf = std::make_shared<std::vector<double>>(2 * n * n + 2 * n);
+    reg(name, "fcm_MCG", [c, f, buf, n](int i) {
+      int k = i & (NS - 1);
+      double *M = buf->data(), *C = M + n * n, *G = C + n * n;
+      f.mcg(c->S.q[k].data(), c->S.v[k].data(), M, C, G);
+      escape(M);
+      c->sink += M[n - 1] + C[n * (n - 1)] + G[n - 1];
+    });
+    // M qdd + C qd + G from the separate matrices: what the fused inverse dynamics replaces
+    reg(name, "fcm_MCG_products", [c, f, buf, n](int i) {
+      int k = i & (NS - 1);
+      double *M = buf->data(), *C = M + n * n, *G = C + n * n, *T = G + n;
+      const double *a = c->S.a[k].data(), *v = c->S.v[k].data();
+      f.mcg(c->S.q[k].data(), v, M, C, G);
+      for (int r = 0; r < n; ++r) {
+        double acc = G[r];
+        for (int j = 0; j < n; ++j) acc += M[r * n + j] * a[j] + C[r * n + j] * v[j];
+        T[r] = acc;
+      }
+      escape(T);
+      c->sink += T[0];
+    });
+    reg(name, "fcm_M", [c, f, buf, n](int i) {
+      int k = i & (NS - 1);
+      f.m(c->S.q[k].data(), buf->data());
+      escape(buf->data());
+      c->sink += (*buf)[n - 1];
+    });
+    reg(name, "fcm_C", [c, f, buf, n](int i) {
+      int k = i & (NS - 1);
+      f.c(c->S.q[k].data(), c->S.v[k].data(), buf->data());
+      escape(buf->data());
+      c->sink += (*buf)[n * (n - 1)];
+    });
+    reg(name, "fcm_G", [c, f, buf, n](int i) {
+      int k = i & (NS - 1);
+      f.g(c->S.q[k].data(), buf->data());
+      escape(buf->data());
+      c->sink += (*buf)[n - 1];
+    });
+    reg(name, "fcm_ID", [c, f, buf, n](int i) {
+      int k = i & (NS - 1);
+      f.id(c->S.q[k].data(), c->S.v[k].data(), c->S.a[k].data(), buf->data());
+      escape(buf->data());
+      c->sink += (*buf)[0];
+    });
+  }
+'''
+anchor = '  if (name == "fcm") {\n    auto cfun'
+assert anchor in src
+src = src.replace(anchor, register + anchor, 1)
+open("bench_pin.cpp", "w").write(src)
+EOF
+
+NATIVE="-O3 -march=native -DNDEBUG"
+DEFS="-DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_FUSION_INVOKE_MAX_ARITY=12"
+INC="-I$PREFIX/include -I$PREFIX/include/eigen3"
+mkdir -p build
+if [[ ! -f gen/fcm_sympy.c ]]; then
+    step "$PY sympy_fcm.py (the SymPy-generated C of the cannon)"
+    "$PY" sympy_fcm.py >"$WORK/sympy.log"
+fi
+step "compiling the harness (header-only Pinocchio, -O3 -march=native; ~3 min)"
+gcc $NATIVE -std=c99 -c gen/fcm_sympy.c -o build/fcm_sympy.o
+gcc $NATIVE -std=c99 -c fcm_hand.c -o build/fcm_hand.o
+g++ $NATIVE -std=c++17 $DEFS $INC -w bench_pin.cpp build/fcm_sympy.o build/fcm_hand.o "$LIB" \
+    -lpthread -ldl -lm -o build/bench_pin_fcm
+
+step "running: $BATCHES batches of $CALLS calls per function, round-robin"
+./build/bench_pin_fcm "$BATCHES" "$CALLS" >"$WORK/bench.json" 2>"$WORK/bench.log"
+grep '^check' "$WORK/bench.log" >&2
+
+"$PY" - "$WORK/bench.log" "$BATCHES" "$CALLS" <<'EOF' | tee "$WORK/fcm_vs_peers.md"
+import re, sys
+log, batches, calls = sys.argv[1], sys.argv[2], sys.argv[3]
+t = {}
+for line in open(log):
+    m = re.match(r"(\w+)\s+(\S+)\s+cpu\s+([\d.]+) ns", line)
+    if m:
+        t[(m.group(1), m.group(2))] = float(m.group(3))
+names = {"fcm": "cannon (2)", "puma": "PUMA 560 (6)", "panda": "Panda (7)"}
+print(f"fcm against Pinocchio 4.1 (C++, header-only, -O3 -march=native), same process, round-robin,")
+print(f"64 states, median thread CPU time of {batches} batches of {calls} calls (`scripts/peers.sh`):\n")
+print("| model | function | fcm (ns) | Pinocchio (ns) | Pinocchio / fcm |")
+print("|---|---|---:|---:|---:|")
+rows = [("M + C + G", "fcm_MCG", "M+C+G"), ("M", "fcm_M", "crba"), ("C", "fcm_C", "coriolis"),
+        ("G", "fcm_G", "gravity"), ("inverse dynamics (fused) vs rnea", "fcm_ID", "rnea")]
+for model in ["fcm", "puma", "panda"]:
+    for label, ours, theirs in rows:
+        a, b = t.get((model, ours)), t.get((model, theirs))
+        if a and b:
+            print(f"| {names[model]} | {label} | {a:,.1f} | {b:,.1f} | {b / a:.1f}x |")
+s = t.get(("fcm", "sympy_simp_MCG"))
+a = t.get(("fcm", "fcm_MCG"))
+if s and a:
+    print(f"\nCannon M + C + G: fcm {a:.1f} ns, SymPy simplified C {s:.1f} ns (fcm / SymPy = {a / s:.2f}), "
+          f"hand-written C {t.get(('fcm', 'handwritten_MCG'), float('nan')):.1f} ns.")
+print("\nInverse dynamics, fused (`inverse_dynamics`) against `M qdd + C qd + G` from fcm's own M, C, G:\n")
+print("| model | fused (ns) | M qdd + C qd + G (ns) | ratio | Pinocchio rnea (ns) |")
+print("|---|---:|---:|---:|---:|")
+for model in ["fcm", "puma", "panda"]:
+    a, b, r = t.get((model, "fcm_ID")), t.get((model, "fcm_MCG_products")), t.get((model, "rnea"))
+    if a and b and r:
+        print(f"| {names[model]} | {a:,.1f} | {b:,.1f} | {b / a:.1f}x | {r:,.1f} |")
+EOF
