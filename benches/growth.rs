@@ -3,7 +3,7 @@
 //! (alternating twists, offsets in a and d, full inertia tensors, off-axis centres of mass).
 //!
 //! `cargo bench --bench growth` prints a Markdown table (both formulations) and writes the
-//! plot `target/growth.svg`.
+//! plot `docs/growth.svg` (shown in the README).
 
 use std::time::Instant;
 
@@ -90,8 +90,21 @@ fn measure(c: &Chain, method: Method, runs: usize) -> (f64, Vec<(String, OpCount
     (times[times.len() / 2], counts)
 }
 
-/// Per formulation, `(joints, seconds, M+C+G multiplications)` points.
-type Series = Vec<(Method, Vec<(usize, f64, usize)>)>;
+/// One measured point: joints, derive + emit seconds, and multiplications of M, C, G,
+/// M+C+G together and the inverse dynamics.
+#[derive(Clone, Copy)]
+struct Point {
+    joints: usize,
+    seconds: f64,
+    m: usize,
+    c: usize,
+    g: usize,
+    mcg: usize,
+    tau: usize,
+}
+
+/// Per formulation, its points.
+type Series = Vec<(Method, Vec<Point>)>;
 
 fn mul(counts: &[(String, OpCounts)], f: &str) -> usize {
     counts
@@ -119,16 +132,20 @@ fn main() {
             let c = chain(n);
             let runs = if n <= 6 { 5 } else { 3 };
             let (t, counts) = measure(&c, *method, runs);
-            let mcg = mul(&counts, "mass_coriolis_gravity");
+            let p = Point {
+                joints: n,
+                seconds: t,
+                m: mul(&counts, "mass_matrix"),
+                c: mul(&counts, "coriolis_matrix"),
+                g: mul(&counts, "gravity"),
+                mcg: mul(&counts, "mass_coriolis_gravity"),
+                tau: mul(&counts, "inverse_dynamics"),
+            };
             println!(
-                "| {n} | {:?} | {t:.4} | {} | {} | {} | {mcg} | {} |",
-                method,
-                mul(&counts, "mass_matrix"),
-                mul(&counts, "coriolis_matrix"),
-                mul(&counts, "gravity"),
-                mul(&counts, "inverse_dynamics"),
+                "| {n} | {method:?} | {t:.4} | {} | {} | {} | {} | {} |",
+                p.m, p.c, p.g, p.mcg, p.tau
             );
-            points.push((n, t, mcg));
+            points.push(p);
         }
     }
     if let Err(e) = plot(&series) {
@@ -136,36 +153,100 @@ fn main() {
     }
 }
 
+/// `docs/growth.svg`: multiplications (left) and derive + emit time (right) against joints.
 fn plot(series: &Series) -> Result<(), Box<dyn std::error::Error>> {
     use plotters::prelude::*;
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/growth.svg");
-    let root = SVGBackend::new(&path, (720, 420)).into_drawing_area();
+    use plotters::style::{register_font, FontStyle};
+    // the figures' font (fcm simulate's), so that text is measured the same on every machine
+    const FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+    register_font("sans-serif", FontStyle::Normal, FONT).map_err(|_| "font")?;
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/growth.svg");
+    let root = SVGBackend::new(&path, (960, 420)).into_drawing_area();
     root.fill(&WHITE)?;
-    let max = series
+    let (left, right) = root.split_horizontally(480);
+    let all = || series.iter().flat_map(|(_, p)| p.iter().copied());
+    let max_ops = all().map(|p| p.mcg.max(p.tau)).max().unwrap_or(1) as f64;
+    let (min_s, max_s) = all().fold((f64::MAX, 0f64), |(lo, hi), p| {
+        (lo.min(p.seconds), hi.max(p.seconds))
+    });
+    let recursive = &series
         .iter()
-        .flat_map(|(_, p)| p.iter().map(|x| x.2))
-        .max()
-        .unwrap_or(1) as f64;
-    let mut chart = ChartBuilder::on(&root)
+        .find(|(m, _)| *m == Method::Recursive)
+        .unwrap()
+        .1;
+    let lagrangian = &series
+        .iter()
+        .find(|(m, _)| *m == Method::Lagrangian)
+        .unwrap()
+        .1;
+
+    let mut ops = ChartBuilder::on(&left)
+        .caption("operation count (multiplications)", ("sans-serif", 18))
         .margin(10)
         .x_label_area_size(30)
-        .y_label_area_size(50)
-        .build_cartesian_2d(1f64..12f64, (1f64..max * 1.5).log_scale())?;
-    chart
-        .configure_mesh()
+        .y_label_area_size(55)
+        .build_cartesian_2d(1f64..12f64, (1f64..max_ops * 2.0).log_scale())?;
+    ops.configure_mesh()
         .x_desc("joints")
-        .y_desc("M+C+G multiplications")
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.0}"))
         .draw()?;
-    for ((method, points), color) in series.iter().zip([RED, BLUE]) {
-        chart
-            .draw_series(LineSeries::new(
-                points.iter().map(|&(n, _, m)| (n as f64, m as f64)),
-                color,
-            ))?
-            .label(format!("{method:?}"))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+    type Pick = fn(&Point) -> usize;
+    let curves: [(&str, &[Point], Pick, RGBColor); 5] = [
+        ("M+C+G, Lagrangian", lagrangian, |p| p.mcg, RED),
+        ("M+C+G, recursive", recursive, |p| p.mcg, BLUE),
+        ("C, recursive", recursive, |p| p.c, CYAN),
+        ("M, recursive", recursive, |p| p.m, GREEN),
+        (
+            "tau (inverse dynamics), recursive",
+            recursive,
+            |p| p.tau,
+            MAGENTA,
+        ),
+    ];
+    for (label, points, pick, color) in curves {
+        ops.draw_series(LineSeries::new(
+            points
+                .iter()
+                .map(|p| (p.joints as f64, pick(p).max(1) as f64)),
+            color.stroke_width(2),
+        ))?
+        .label(label)
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
     }
-    chart.configure_series_labels().border_style(BLACK).draw()?;
+    ops.configure_series_labels()
+        .position(SeriesLabelPosition::LowerRight)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
+
+    let mut time = ChartBuilder::on(&right)
+        .caption("derive + emit time (s)", ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(30)
+        .y_label_area_size(55)
+        .build_cartesian_2d(1f64..12f64, (min_s / 2.0..max_s * 2.0).log_scale())?;
+    time.configure_mesh()
+        .x_desc("joints")
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v}"))
+        .draw()?;
+    for (label, points, color) in [
+        ("Lagrangian", lagrangian, RED),
+        ("recursive", recursive, BLUE),
+    ] {
+        time.draw_series(LineSeries::new(
+            points.iter().map(|p| (p.joints as f64, p.seconds)),
+            color.stroke_width(2),
+        ))?
+        .label(label)
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+    }
+    time.configure_series_labels()
+        .position(SeriesLabelPosition::LowerRight)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()?;
     root.present()?;
     println!("\nplot: {}", path.display());
     Ok(())
