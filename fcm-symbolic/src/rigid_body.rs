@@ -470,7 +470,7 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
     }
     let qd_ids: Vec<Id> = qd.iter().map(|&v| b.ar.var(v)).collect();
     let qdd_ids: Vec<Id> = qdd.iter().map(|&v| b.ar.var(v)).collect();
-    let coriolis_torque: Vec<Id> = (0..n)
+    let mut coriolis_torque: Vec<Id> = (0..n)
         .map(|k| {
             let t: Vec<Id> = (0..n)
                 .map(|j| b.ar.mul(coriolis_matrix[k][j], qd_ids[j]))
@@ -517,6 +517,9 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
         inverse_dynamics = rnea(&mut b, jf, gravity_vec, &qd_ids, &qdd_ids);
         let zeros = vec![zero; n];
         recursive_bias = Some(rnea(&mut b, jf, gravity_vec, &qd_ids, &zeros));
+        // C qd is the Newton-Euler torque at qdd = 0 without gravity: O(n) temporaries
+        // instead of the n^2 products of the Christoffel matrix
+        coriolis_torque = rnea(&mut b, jf, [zero; 3], &qd_ids, &zeros);
     }
 
     // ---- tool
@@ -585,7 +588,6 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
             *x = b.fold_angles(*x);
         }
     };
-    let mut coriolis_torque = coriolis_torque;
     let mut gravity = gravity;
     let mut tool_force_torque = tool_force_torque;
     let mut tool_position = tool_position;
