@@ -238,11 +238,15 @@ impl<'a> Lowering<'a> {
         let mut den: Vec<Value> = Vec::new();
         for &(b, e) in factors {
             let bv = self.lower(b);
-            let p = self.power(bv, e.unsigned_abs());
-            if e > 0 {
-                num.push(p);
-            } else {
-                den.push(p);
+            let list = if e > 0 { &mut num } else { &mut den };
+            match e.unsigned_abs() {
+                // squares and cubes as repeated factors, so that pair extraction can share
+                // one of them with another product (`qd1 s2` of `qd1 qd2 s2 h` and `qd1² s2 k`)
+                e @ 2..=3 => list.extend(std::iter::repeat_n(bv, e as usize)),
+                e => {
+                    let p = self.power(bv, e);
+                    list.push(p);
+                }
             }
         }
         let numerator = self.nary(num);
