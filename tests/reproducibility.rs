@@ -316,7 +316,10 @@ fn build_script_reruns_when_the_generator_changes() {
         "{log}"
     );
     let before = std::fs::read_to_string(generated_file(&target)).unwrap();
-    assert!(!before.contains("(changed)"), "a stale build of an earlier run");
+    assert!(
+        !before.contains("(changed)"),
+        "a stale build of an earlier run"
+    );
 
     // Change the generator: the header line it writes into every file (written a moment
     // after the last build, so that its modification time is newer, but not in the future).
