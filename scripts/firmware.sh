@@ -6,6 +6,8 @@
 #   scripts/firmware.sh                              # Cortex-M3 (mps2-an385) and Cortex-M4F (mps2-an386)
 #   scripts/firmware.sh --target thumbv7m-none-eabi  # one target (tests/firmware.rs does this)
 #   scripts/firmware.sh --short                      # 1 s of the experiment instead of 10 s
+#   scripts/firmware.sh --libgcc-float               # soft-float from arm-none-eabi-gcc's libgcc
+#                                                    # (apt-get install gcc-arm-none-eabi)
 #
 # Needs qemu-system-arm (apt-get install -y qemu-system-arm) and the thumb targets (added
 # with rustup if missing). Environment: FCM_FW_TARGET_DIR overrides the firmware's target
@@ -26,16 +28,21 @@ TIMEOUT="${FCM_FW_TIMEOUT:-600}"
 unset RUSTFLAGS CARGO_ENCODED_RUSTFLAGS CARGO_BUILD_TARGET CARGO_BUILD_RUSTFLAGS
 
 targets=()
-features=()
+feature_list=()
 while [[ $# -gt 0 ]]; do
     case "$1" in
         --target) targets+=("$2"); shift 2 ;;
-        --short) features=(--features short); shift ;;
-        -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
+        --short) feature_list+=(short); shift ;;
+        --libgcc-float) feature_list+=(libgcc-float); shift ;;
+        -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
         *) echo "firmware.sh: unknown argument $1" >&2; exit 2 ;;
     esac
 done
 [[ ${#targets[@]} -gt 0 ]] || targets=(thumbv7m-none-eabi thumbv7em-none-eabihf)
+features=()
+if [[ ${#feature_list[@]} -gt 0 ]]; then
+    features=(--features "$(IFS=,; echo "${feature_list[*]}")")
+fi
 
 step() { printf '==> firmware: %s\n' "$*"; }
 fail() { printf 'firmware: FAILED: %s\n' "$*" >&2; exit 1; }
@@ -64,7 +71,7 @@ flash_report() {
             if (name ~ /one_smc|fcm_runtime::control::([Ss]mc|sat)|fcm_runtime::model::|fcm_runtime::trig::/) cat = "model + SMC + sin_cos (fcm-runtime)"
             else if (name ~ /fcm_runtime::|one_plant_step|one_control_step|experiment::/) cat = "plant, trajectory, jet (fcm-runtime)"
             else if (name ~ /^libm::/) cat = "libm (sqrtf; sincosf, rem_pio2f for |x| >= 64)"
-            else if (name ~ /compiler_builtins::float|__aeabi_[fd]|[sd]f[23]$|^__(fix|float|extend|trunc)/) cat = "soft-float (compiler-builtins)"
+            else if (name ~ /compiler_builtins::float|__aeabi_[fd]|[sd]f[23]$|^__(fix|float|extend|trunc)/) cat = "soft-float (compiler-builtins; libgcc with --libgcc-float)"
             else if (name ~ /^core::fmt|^core::num|^<.* as core::fmt|^<core::fmt|cortex_m_semihosting|Lanon|^core::/) cat = "report: fmt + semihosting"
             else cat = "firmware main, runtime, memcpy, other"
             bytes[cat] += size

@@ -7,14 +7,15 @@
 //!
 //! * Firmware `f32` vs host `f32`: **bit for bit** (max errors, peak torques, final state).
 //!   Both execute the same Rust source on IEEE-754 binary32 with round-to-nearest-even:
-//!   compiler-builtins' soft-float `__addsf3`/`__mulsf3`/`__divsf3` on the M3 and SSE on
-//!   the host are both correctly rounded; `sinf`/`cosf`/`sincosf`/`sqrtf` come from the same
-//!   `libm` crate (pure software, computing in `f64` internally, which is exact-rounded the
-//!   same way on both); Rust never contracts `a * b + c` into an FMA or reassociates. So
-//!   any difference is a bug (in the toolchain, QEMU, or a target-specific code path).
+//!   the soft-float `+ - * /` on the M3 (compiler-builtins' by default, or libgcc's with the
+//!   feature `libgcc-float`) and SSE on the host are all correctly rounded; sin/cos are
+//!   `fcm_runtime::trig` (integer arithmetic) and `sqrtf` is `libm`'s (correctly rounded)
+//!   on both; Rust never contracts `a * b + c` into an FMA or reassociates. So any
+//!   difference is a bug (in the toolchain, QEMU, or a target-specific code path).
 //! * `f32` vs `f64`: within [`F32_F64_BOUND_RAD`], see there.
 //!
-//! Skips (printing why) only when `qemu-system-arm` is not installed; a missing
+//! Skips (printing why) only when `qemu-system-arm` is not installed, and the libgcc
+//! variant only when `arm-none-eabi-gcc` is not; CI installs both. A missing
 //! `thumbv7m-none-eabi` target or a failing build is an error, not a skip.
 
 #[allow(dead_code)]
@@ -172,27 +173,21 @@ fn host_f32_agrees_with_f64() {
     check_f32_against_f64(&s32, &s64);
 }
 
-/// The firmware in QEMU: bit-identical to the host `f32` run, within the bounds of `f64`.
-#[test]
-fn firmware_in_qemu_matches_the_host() {
-    if !qemu_available() {
-        println!(
-            "SKIPPED firmware_in_qemu_matches_the_host: `qemu-system-arm` is not installed \
-             (apt-get install -y qemu-system-arm); CI installs it, so CI never skips this"
-        );
-        return;
-    }
+/// Runs `scripts/firmware.sh` on the M3 with `extra` arguments and checks its report: the
+/// full 10 s, bit-identical to the host `f32` run, within the bounds of `f64`.
+fn check_firmware(extra: &[&str], host: &(Summary<f32>, Summary<f64>)) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let out = Command::new("bash")
         .arg(root.join("scripts/firmware.sh"))
         .args(["--target", "thumbv7m-none-eabi"])
+        .args(extra)
         .output()
         .expect("run scripts/firmware.sh");
     let stdout = String::from_utf8_lossy(&out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
         out.status.success(),
-        "scripts/firmware.sh failed ({}):\n{stdout}\n{stderr}",
+        "scripts/firmware.sh {extra:?} failed ({}):\n{stdout}\n{stderr}",
         out.status
     );
     println!("{stdout}");
@@ -200,7 +195,7 @@ fn firmware_in_qemu_matches_the_host() {
     assert!(fw.pass, "the firmware reported a failure");
     assert_eq!(fw.steps, FULL_STEPS, "the test compares the full 10 s run");
 
-    let (s32, s64) = host_runs();
+    let (s32, s64) = host;
     println!(
         "max |error| deg: firmware f32 {:?}, host f32 {:?}, host f64 {:?}",
         fw.max_err_deg,
@@ -228,7 +223,34 @@ fn firmware_in_qemu_matches_the_host() {
         assert!((fw.peak_tau[i] - t).abs() <= 1e-6 * t.abs());
     }
     // f32 vs f64 within the stated bounds
-    check_f32_against_f64(&s32, &s64);
+    check_f32_against_f64(s32, s64);
+}
+
+/// The firmware in QEMU, with compiler-builtins' soft-float and then with libgcc's:
+/// bit-identical to the host `f32` run, within the bounds of `f64`.
+#[test]
+fn firmware_in_qemu_matches_the_host() {
+    if !qemu_available() {
+        println!(
+            "SKIPPED firmware_in_qemu_matches_the_host: `qemu-system-arm` is not installed \
+             (apt-get install -y qemu-system-arm); CI installs it, so CI never skips this"
+        );
+        return;
+    }
+    let host = host_runs();
+    check_firmware(&[], &host);
+    let gcc = Command::new("arm-none-eabi-gcc")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if gcc {
+        check_firmware(&["--libgcc-float"], &host);
+    } else {
+        println!(
+            "SKIPPED the libgcc-float variant: `arm-none-eabi-gcc` is not installed \
+             (apt-get install -y gcc-arm-none-eabi); CI installs it, so CI never skips this"
+        );
+    }
 }
 
 /// The host reference (the firmware's own experiment source, in `f64`) is the host
