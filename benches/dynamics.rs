@@ -1,4 +1,4 @@
-//! Run speed of the generated functions per model, next to the in-repo numeric baseline
+//! Run speed of every generated function per model, next to the in-repo numeric baseline
 //! (`fcm-reference`: recursive Newton-Euler and composite-rigid-body on nalgebra) measured in
 //! the same run, so that the ratio is meaningful on a noisy machine.
 //!
@@ -79,6 +79,38 @@ macro_rules! bench_model {
                     black_box(&s[k].2),
                 )
             })
+        });
+        g.bench_function("coriolis_torque", |b| {
+            b.iter(|| {
+                let k = pick();
+                generated::coriolis_torque(black_box(&s[k].0), black_box(&s[k].1))
+            })
+        });
+        g.bench_function("mass_matrix_and_bias", |b| {
+            b.iter(|| {
+                let k = pick();
+                generated::mass_matrix_and_bias(black_box(&s[k].0), black_box(&s[k].1))
+            })
+        });
+        g.bench_function("potential_energy", |b| {
+            b.iter(|| generated::potential_energy(black_box(&s[pick()].0)))
+        });
+        g.bench_function("tool_position", |b| {
+            b.iter(|| generated::tool_position(black_box(&s[pick()].0)))
+        });
+        g.bench_function("tool_axis", |b| {
+            b.iter(|| generated::tool_axis(black_box(&s[pick()].0)))
+        });
+        g.bench_function("tool_jacobian", |b| {
+            b.iter(|| generated::tool_jacobian(black_box(&s[pick()].0)))
+        });
+        let force = [120.0, -35.0, 60.0];
+        g.bench_function("tool_force_torque", |b| {
+            b.iter(|| generated::tool_force_torque(black_box(&s[pick()].0), black_box(&force)))
+        });
+        let link_forces = [15.0; 3 * N];
+        g.bench_function("com_force_torque", |b| {
+            b.iter(|| generated::com_force_torque(black_box(&s[pick()].0), black_box(&link_forces)))
         });
         g.bench_function("baseline_rnea", |b| {
             b.iter(|| {
