@@ -1,6 +1,6 @@
-//! Compiler-style rendering of the loader's [`ModelError`]s and [`ModelWarning`]s, with
-//! [`codespan_reporting`]: the reason, the file, line and column, the offending line with a
-//! caret span labelled with the field path, and notes saying how to fix or silence it.
+//! Compiler-style rendering of the loader's [`ModelError`]s and [`ModelWarning`]s: the
+//! reason, the file, line and column, the offending line with a caret span labelled with
+//! the field path, and notes saying how to fix or silence it.
 //!
 //! ```
 //! use fcm_codegen::diagnostic::render_error;
@@ -20,20 +20,35 @@
 //! );
 //! ```
 //!
-//! The same text appears in `fcm derive/emit/eval` and when a build script running
+//! The same text appears in `fcm derive/emit/eval/simulate` and when a build script running
 //! [`Config::compile`](crate::Config::compile) fails ([`render_compile_error`]). The output
 //! uses ASCII only and no colours, so that it reads the same in a terminal, in cargo's
-//! build-script output and in a CI log.
+//! build-script output and in a CI log; it is bounded in size whatever the input:
+//!
+//! - the source line is shown in a window of at most [`SNIPPET_WIDTH`] columns around the
+//!   span, elided with `...` on either side, and the caret run is at most
+//!   [`MAX_CARETS`] long (the header still gives the true column);
+//! - control characters (NUL, CR, tabs, DEL, ...), Unicode line and paragraph separators
+//!   and the byte-order mark are shown as Rust escapes (`\u{0}`), so that the caret
+//!   line always has something to point at and the terminal is not affected;
+//! - the reason and the notes are cut at [`MAX_MESSAGE_LEN`] characters each.
 //!
 //! A message's first line is the reason; each further line of [`ModelError::message`] (such
 //! as `help: set ...`) becomes a note under the snippet.
 
-use codespan_reporting::diagnostic::{Diagnostic, Label};
-use codespan_reporting::files::SimpleFile;
-use codespan_reporting::term::{self, Chars, Config};
+use unicode_width::UnicodeWidthChar;
 
 use crate::compile::Error;
 use crate::model::{ModelError, ModelWarning};
+
+/// The widest source-line window a diagnostic shows, in terminal columns.
+pub const SNIPPET_WIDTH: usize = 160;
+
+/// The longest caret run under a span; longer spans end in `...`.
+pub const MAX_CARETS: usize = 150;
+
+/// The longest reason or note, in characters; longer ones end in `...`.
+pub const MAX_MESSAGE_LEN: usize = 400;
 
 /// Whether a diagnostic rejects the model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -110,83 +125,159 @@ pub fn render_warning(w: &ModelWarning) -> String {
 pub fn render_compile_error(e: &Error) -> String {
     match e {
         Error::Model(m) => render_error(m),
-        other => format!("error: {other}\n"),
+        other => format!("error: {}\n", visible(&other.to_string(), MAX_MESSAGE_LEN)),
+    }
+}
+
+/// `text` with control characters escaped, cut at `max` characters.
+fn visible(text: &str, max: usize) -> String {
+    let mut out = String::new();
+    for (i, c) in text.chars().enumerate() {
+        if i == max {
+            out.push_str("...");
+            break;
+        }
+        if needs_escape(c) {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+fn needs_escape(c: char) -> bool {
+    c.is_control() || matches!(c, '\u{2028}' | '\u{2029}' | '\u{feff}')
+}
+
+/// A source line prepared for display: the visible text and the caret run under the span.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Snippet {
+    /// The line as shown (escaped, elided).
+    pub text: String,
+    /// Columns before the first caret.
+    pub caret_column: usize,
+    /// The caret run, e.g. `^^^` or `^^^...`.
+    pub carets: String,
+}
+
+/// Prepares `line` (the offending source line) for display with a caret under the span
+/// that starts at the 1-based character `column` and is `span_len` bytes long (clipped to
+/// the line, at least one caret). See the module docs for the rules.
+pub fn snippet(line: &str, column: usize, span_len: usize) -> Snippet {
+    // Display cells of each character, escaped where needed.
+    let cells: Vec<(char, String, usize)> = line
+        .chars()
+        .filter(|c| *c != '\n')
+        .map(|c| {
+            if needs_escape(c) {
+                let e: String = c.escape_default().collect();
+                let w = e.len();
+                (c, e, w)
+            } else {
+                (c, c.to_string(), c.width().unwrap_or(1))
+            }
+        })
+        .collect();
+    let start = column.saturating_sub(1).min(cells.len());
+    let mut end = start;
+    let mut bytes = 0;
+    while end < cells.len() && bytes < span_len.max(1) {
+        bytes += cells[end].0.len_utf8();
+        end += 1;
+    }
+    let col = |i: usize| -> usize { cells[..i].iter().map(|c| c.2).sum() };
+    let (caret_start, caret_end, total) = (col(start), col(end), col(cells.len()));
+    let mut width = (caret_end - caret_start).max(1);
+    let long_span = width > MAX_CARETS;
+    if long_span {
+        width = MAX_CARETS;
+    }
+    // The window of columns shown.
+    let (mut from, mut to) = (0, total);
+    if total > SNIPPET_WIDTH {
+        from = caret_start.saturating_sub(SNIPPET_WIDTH / 3);
+        to = (from + SNIPPET_WIDTH).min(total);
+        from = to.saturating_sub(SNIPPET_WIDTH).min(from);
+    }
+    let mut text = String::new();
+    if from > 0 {
+        text.push_str("...");
+    }
+    let mut at = 0;
+    for (_, shown, w) in &cells {
+        if at >= from && at + w <= to {
+            text.push_str(shown);
+        }
+        at += w;
+    }
+    if to < total {
+        text.push_str("...");
+    }
+    let shift = if from > 0 { 3 } else { 0 };
+    let mut carets = "^".repeat(width);
+    if long_span {
+        carets.push_str("...");
+    }
+    Snippet {
+        text,
+        caret_column: caret_start.saturating_sub(from) + shift,
+        carets,
     }
 }
 
 /// Renders a located diagnostic.
 pub fn render(d: Located<'_>) -> String {
     let mut lines = d.message.lines();
-    let reason = lines.next().unwrap_or("").trim();
+    let reason = visible(lines.next().unwrap_or("").trim(), MAX_MESSAGE_LEN);
     let mut notes: Vec<String> = lines
         .map(str::trim)
         .filter(|l| !l.is_empty())
-        .map(str::to_string)
+        .map(|l| visible(l, MAX_MESSAGE_LEN))
         .collect();
-    let diagnostic = match d.severity {
-        Severity::Error => Diagnostic::error(),
-        Severity::Warning => Diagnostic::warning(),
-    }
-    .with_message(reason);
-
-    let config = Config {
-        chars: Chars::ascii(),
-        ..Config::default()
+    let severity = match d.severity {
+        Severity::Error => "error",
+        Severity::Warning => "warning",
     };
+    let file = visible(d.file, MAX_MESSAGE_LEN);
+    let mut out = format!("{severity}: {reason}\n");
     let (Some(text), true) = (d.source_text, d.line > 0) else {
         // No location (e.g. the file could not be read): the reason and the file.
-        let mut where_ = format!("in {}", d.file);
-        if !d.field.is_empty() {
-            where_ = format!("in `{}` of {}", d.field, d.file);
-        }
+        let where_ = if d.field.is_empty() {
+            format!("in {file}")
+        } else {
+            format!("in `{}` of {file}", visible(d.field, MAX_MESSAGE_LEN))
+        };
         notes.insert(0, where_);
-        let diagnostic = diagnostic.with_notes(notes);
-        return emit(
-            &config,
-            &SimpleFile::new(d.file, String::new()),
-            &diagnostic,
-        );
+        for n in notes {
+            out.push_str(&format!(" = {n}\n"));
+        }
+        return out;
     };
-    // Only the offending line is known (and shown): place it on its own line number by
-    // padding the source with empty lines, so that the header says `file:line:column`.
-    let text: String = text.chars().filter(|c| *c != '\n' && *c != '\r').collect();
-    let start = text
-        .char_indices()
-        .nth(d.column.saturating_sub(1))
-        .map_or(text.len(), |(i, _)| i);
-    let end = (start + d.span_len.max(1)).min(text.len());
-    let mut end = end.max(start);
-    while !text.is_char_boundary(end) {
-        end += 1;
-    }
-    let padding = d.line - 1;
-    let mut source = String::with_capacity(padding + text.len() + 1);
-    source.extend(std::iter::repeat_n('\n', padding));
-    source.push_str(&text);
-    source.push('\n');
-    let label = Label::primary((), padding + start..padding + end);
+    let gutter = d.line.to_string();
+    let pad = " ".repeat(gutter.len() + 1);
+    let s = snippet(text, d.column, d.span_len);
     let label = if d.field.is_empty() {
-        label
+        String::new()
     } else {
-        label.with_message(d.field)
+        format!(" {}", visible(d.field, MAX_MESSAGE_LEN))
     };
-    let diagnostic = diagnostic.with_labels(vec![label]).with_notes(notes);
-    emit(&config, &SimpleFile::new(d.file, source), &diagnostic)
-}
-
-fn emit(config: &Config, file: &SimpleFile<&str, String>, d: &Diagnostic<()>) -> String {
-    match term::emit_into_string(config, file, d) {
-        Ok(s) => format!("{}\n", s.trim_end()),
-        // Cannot happen with a single file that holds the span; never lose the message.
-        Err(_) => format!(
-            "{}: {}\n",
-            match d.severity {
-                codespan_reporting::diagnostic::Severity::Warning => "warning",
-                _ => "error",
-            },
-            d.message
-        ),
+    out.push_str(&format!("{pad}--> {file}:{}:{}\n", d.line, d.column));
+    out.push_str(&format!("{pad}|\n"));
+    out.push_str(format!("{gutter} | {}", s.text).trim_end());
+    out.push('\n');
+    out.push_str(&format!(
+        "{pad}| {}{}{label}\n",
+        " ".repeat(s.caret_column),
+        s.carets
+    ));
+    if !notes.is_empty() {
+        out.push_str(&format!("{pad}|\n"));
+        for n in notes {
+            out.push_str(&format!("{pad}= {n}\n"));
+        }
     }
+    out
 }
 
 #[cfg(test)]
@@ -228,5 +319,37 @@ mod tests {
         );
         assert!(r.contains("^^^^^^^^^^^^^ links[0].mass"), "{r}");
         assert!(r.contains("= help: set the mass"), "{r}");
+    }
+
+    #[test]
+    fn long_lines_are_elided_around_the_span() {
+        let line = format!("kp = [{}]", "1, ".repeat(10_000_000));
+        let s = snippet(&line, 20_000_000, 5);
+        assert!(s.text.len() <= SNIPPET_WIDTH + 6, "{}", s.text.len());
+        assert!(s.text.starts_with("...") && s.text.ends_with("..."));
+        // The caret still points at the span's first character.
+        let shown: Vec<char> = s.text.chars().collect();
+        assert_eq!(shown[s.caret_column], line.chars().nth(19_999_999).unwrap());
+        let whole = snippet(&line, 1, line.len());
+        assert_eq!(whole.carets.len(), MAX_CARETS + 3);
+    }
+
+    #[test]
+    fn control_characters_are_visible() {
+        let s = snippet("name = \"a\u{0}b\"", 10, 1);
+        assert_eq!(s.text, "name = \"a\\u{0}b\"");
+        assert_eq!((s.caret_column, s.carets.as_str()), (9, "^^^^^"));
+        let r = render(Located {
+            severity: Severity::Error,
+            file: "x\ny.toml",
+            line: 1,
+            column: 1,
+            span_len: 1,
+            field: "",
+            message: "bad\u{1b}[31m",
+            source_text: Some("\u{0}"),
+        });
+        assert!(!r.contains('\u{1b}') && !r.contains('\u{0}'), "{r}");
+        assert_eq!(r.lines().count(), 5, "{r}");
     }
 }

@@ -91,6 +91,28 @@ pub const COM_EXTENT_MARGIN: f64 = 0.25;
 /// the products in the equations would overflow `f32`, or even `f64`.
 pub const MAX_MAGNITUDE: f64 = 1e6;
 
+/// The smallest nonzero magnitude of any quantity in SI units. Smaller nonzero values are
+/// rejected: they are mistakes (a wrong exponent or unit), and their products in the
+/// equations would underflow `f32` (whose smallest normal number is 1.2e-38).
+pub const MIN_MAGNITUDE: f64 = 1e-15;
+
+/// The longest name (of the model, a joint or a link), in characters.
+pub const MAX_NAME_LEN: usize = 64;
+
+/// Whether `name` is a valid model, joint or link name: 1 to [`MAX_NAME_LEN`] characters,
+/// each an ASCII letter, digit, `_`, `-` or `.`, the first a letter or `_`. Names reach
+/// generated code, file names and messages; this character set is safe in all of them.
+pub fn is_valid_name(name: &str) -> bool {
+    name.len() <= MAX_NAME_LEN
+        && name
+            .chars()
+            .next()
+            .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.'))
+}
+
 /// Relative size of the smallest pivot of `M(q)` (against its largest diagonal entry) below
 /// which the loader warns that `M` is singular.
 pub const SINGULAR_PIVOT_TOLERANCE: f64 = 1e-9;
@@ -255,30 +277,14 @@ fn write_diagnostic(
     if let (Some(text), true) = (source_text, line > 0) {
         let gutter = line.to_string();
         let pad = " ".repeat(gutter.len());
-        // The caret covers the span, in characters, up to the end of the line.
-        let span_bytes = span
-            .as_ref()
-            .map(|s| s.end.saturating_sub(s.start))
-            .unwrap_or(1);
-        let mut width = 0usize;
-        let mut bytes = 0usize;
-        for c in text.chars().skip(column.saturating_sub(1)) {
-            if bytes >= span_bytes {
-                break;
-            }
-            bytes += c.len_utf8();
-            width += 1;
-        }
-        let width = width.max(1);
-        let indent: String = text
-            .chars()
-            .take(column.saturating_sub(1))
-            .map(|c| if c == '\t' { '\t' } else { ' ' })
-            .collect();
+        let span_len = span.as_ref().map_or(1, |s| s.end.saturating_sub(s.start));
+        let s = crate::diagnostic::snippet(text, column, span_len);
         write!(
             f,
-            "\n{pad} |\n{gutter} | {text}\n{pad} | {indent}{}",
-            "^".repeat(width)
+            "\n{pad} |\n{gutter} | {}\n{pad} | {}{}",
+            s.text,
+            " ".repeat(s.caret_column),
+            s.carets
         )?;
     }
     for note in lines {
@@ -335,17 +341,79 @@ pub fn load_model_with(
     options: &LoadOptions,
 ) -> std::result::Result<Model, ModelError> {
     let name = path.display().to_string();
-    match std::fs::read_to_string(path) {
-        Ok(text) => parse_model_with(&text, &name, options),
-        Err(e) => Err(ModelError {
-            file: name,
-            line: 0,
-            column: 0,
-            span: None,
-            field: String::new(),
-            message: format!("cannot read the model file: {e}"),
-            source_text: None,
-        }),
+    let text = read_source(path, "model file", MAX_FILE_BYTES)?;
+    parse_model_with(&text, &name, options)
+}
+
+/// The largest model or scenario file read, in bytes (16 MiB: a 32-joint model takes
+/// about 10 KiB).
+pub const MAX_FILE_BYTES: u64 = 16 << 20;
+
+/// Reads a text file of at most `limit` bytes that must be UTF-8, for the loaders. `what`
+/// names it in messages ("model file"). A larger file (or an endless one such as
+/// `/dev/zero`) is refused after reading `limit + 1` bytes; invalid UTF-8 is reported at its
+/// byte offset, line and column, UTF-16 by its byte-order mark.
+pub fn read_source(path: &Path, what: &str, limit: u64) -> std::result::Result<String, ModelError> {
+    use std::io::Read as _;
+    let name = path.display().to_string();
+    let unlocated = |message: String| ModelError {
+        file: name.clone(),
+        line: 0,
+        column: 0,
+        span: None,
+        field: String::new(),
+        message,
+        source_text: None,
+    };
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(limit + 1).read_to_end(&mut bytes))
+        .map_err(|e| unlocated(format!("cannot read the {what}: {e}")))?;
+    if bytes.len() as u64 > limit {
+        return Err(unlocated(format!(
+            "the {what} is larger than {} MiB, the limit for a {what}; is it the right file?",
+            limit >> 20
+        )));
+    }
+    for (bom, encoding) in [
+        (&[0xFF, 0xFE][..], "UTF-16 (little-endian)"),
+        (&[0xFE, 0xFF][..], "UTF-16 (big-endian)"),
+    ] {
+        if bytes.starts_with(bom) {
+            return Err(ModelError {
+                line: 1,
+                column: 1,
+                span: Some(0..2),
+                source_text: Some(String::new()),
+                ..unlocated(format!(
+                    "the {what} is {encoding}, not UTF-8\nhelp: save it as UTF-8 \
+                     (e.g. `iconv -f UTF-16 -t UTF-8`)"
+                ))
+            });
+        }
+    }
+    match String::from_utf8(bytes) {
+        Ok(text) => Ok(text
+            .strip_prefix('\u{feff}')
+            .map(str::to_string)
+            .unwrap_or(text)),
+        Err(e) => {
+            let at = e.utf8_error().valid_up_to();
+            let bytes = e.as_bytes();
+            let valid = std::str::from_utf8(&bytes[..at]).unwrap_or("");
+            let (line, column, text) = locate(valid, at);
+            Err(ModelError {
+                line,
+                column,
+                span: Some(at..at + 1),
+                source_text: Some(text),
+                ..unlocated(format!(
+                    "the {what} is not valid UTF-8: byte 0x{:02X} at offset {at}\nhelp: save \
+                     it as UTF-8",
+                    bytes[at]
+                ))
+            })
+        }
     }
 }
 
@@ -590,6 +658,34 @@ impl Loader<'_> {
         }
     }
 
+    /// A model, joint or link name (see [`is_valid_name`]).
+    fn name(&self, v: &Value<'_>, field: &str) -> Result<String> {
+        let s = self.string(v, field)?;
+        if is_valid_name(s) {
+            return Ok(s.to_string());
+        }
+        let shown: String = s
+            .chars()
+            .take(MAX_NAME_LEN)
+            .flat_map(char::escape_default)
+            .collect();
+        let why = if s.is_empty() {
+            "a name must not be empty".to_string()
+        } else if s.chars().count() > MAX_NAME_LEN {
+            format!("the name \"{shown}...\" is longer than {MAX_NAME_LEN} characters")
+        } else {
+            format!(
+                "invalid name \"{shown}\": names use ASCII letters, digits, `_`, `-` and `.`, \
+                 and start with a letter or `_`"
+            )
+        };
+        Err(self.error(
+            v.span(),
+            field,
+            format!("{why}\nhelp: names reach generated code and file names; e.g. \"link_2\""),
+        ))
+    }
+
     fn string<'a>(&self, v: &'a Value<'_>, field: &str) -> Result<&'a str> {
         match v.get_ref() {
             DeValue::String(s) => Ok(s.as_ref()),
@@ -700,6 +796,17 @@ impl Loader<'_> {
     fn check_magnitude(&self, v: &Value<'_>, field: &str, x: f64, dim: Dimension) -> Result<()> {
         if !x.is_finite() {
             return Err(self.error(v.span(), field, "value is not finite"));
+        }
+        if x != 0.0 && x.abs() < MIN_MAGNITUDE {
+            return Err(self.error(
+                v.span(),
+                field,
+                format!(
+                    "{x:e} {} is out of range: nonzero quantities must be at least \
+                     {MIN_MAGNITUDE:e} in SI units (check the unit or the exponent)",
+                    dim.si_unit()
+                ),
+            ));
         }
         if x.abs() > MAX_MAGNITUDE {
             return Err(self.error(
@@ -829,7 +936,7 @@ impl Loader<'_> {
         };
         let accept_singular = self.flag(&mt, "accept_singular_mass_matrix")?;
         let (v, f) = self.required(&mt, "name")?;
-        let name = self.string(v, &f)?.to_string();
+        let name = self.name(v, &f)?;
         let (v, f) = self.required(&mt, "convention")?;
         let convention = self.keyword(
             v,
@@ -967,7 +1074,7 @@ impl Loader<'_> {
         let t = self.table(v, format!("joints[{i}]"))?;
         self.check_keys(&t, &["name", "type", "a", "alpha", "d", "theta", "limits"])?;
         let name = match self.optional(&t, "name") {
-            Some((v, f)) => self.string(v, &f)?.to_string(),
+            Some((v, f)) => self.name(v, &f)?,
             None => format!("joint{}", i + 1),
         };
         let (v, f) = self.required(&t, "type")?;
@@ -1037,7 +1144,7 @@ impl Loader<'_> {
         let accept_com = self.flag(&t, "accept_com_outside_link")?;
         let accept_infeasible = self.flag(&t, "accept_infeasible_inertia")?;
         let name = match self.optional(&t, "name") {
-            Some((v, f)) => self.string(v, &f)?.to_string(),
+            Some((v, f)) => self.name(v, &f)?,
             None => format!("link{}", i + 1),
         };
         let (mv, mf) = self.required(&t, "mass")?;

@@ -250,6 +250,10 @@ pub enum UnitError {
     /// Not a decimal number.
     #[error("malformed number `{0}`; expected a decimal such as `275.56` or `1e-3`")]
     MalformedNumber(String),
+    /// A nonzero number too small for `f64` (it would round to zero or lose precision as a
+    /// subnormal).
+    #[error("`{0}` is too small: it underflows `f64` (nonzero magnitudes below 2.2e-308 cannot be represented); check the exponent or the unit")]
+    Underflow(String),
     /// A unit name not in [`UNITS`].
     #[error("unknown unit `{0}`; known units: m, cm, mm, um, km, kg, g, s, ms, min, N, rad, deg")]
     UnknownUnit(String),
@@ -300,7 +304,15 @@ pub fn parse_number(text: &str) -> Result<Number, UnitError> {
     if !ok_chars {
         return Err(UnitError::MalformedNumber(t.to_string()));
     }
+    // A nonzero digit before the exponent makes the value nonzero, whatever f64 rounds it to.
+    let nonzero = cleaned
+        .split(['e', 'E'])
+        .next()
+        .is_some_and(|m| m.bytes().any(|b| (b'1'..=b'9').contains(&b)));
     match Number::parse_decimal(&cleaned) {
+        Some(n) if nonzero && n.to_f64().abs() < f64::MIN_POSITIVE => {
+            Err(UnitError::Underflow(t.to_string()))
+        }
         Some(n) if n.to_f64().is_finite() => Ok(n),
         Some(_) => Err(UnitError::NotFinite(t.to_string())),
         // A well-formed decimal beyond f64's range (`1e999`) is infinite, not malformed.
@@ -467,6 +479,10 @@ pub fn parse_quantity(text: &str) -> Result<Quantity, UnitError> {
     if !(value.to_f64() * unit.scale.to_f64()).is_finite() {
         let word = t.split_whitespace().next().unwrap_or(t);
         return Err(UnitError::NotFinite(format!("{word} {unit_text}")));
+    }
+    if !value.is_zero() && (value.to_f64() * unit.scale.to_f64()).abs() < f64::MIN_POSITIVE {
+        let word = t.split_whitespace().next().unwrap_or(t);
+        return Err(UnitError::Underflow(format!("{word} {unit_text}")));
     }
     Ok(Quantity {
         value: value.mul(unit.scale),
