@@ -220,6 +220,22 @@ pub fn run(cli: Cli) -> Result<String, Failure> {
             let qdd = state("--qdd", qdd, n)?;
             let d = derive(&m.chain, &DeriveOptions::default());
             let e = evaluate(&d, &q, &qd, &qdd);
+            if let Some((name, index, x)) = e.first_non_finite() {
+                let show = |v: &[f64]| {
+                    v.iter()
+                        .map(|x| format!("{x:e}"))
+                        .collect::<Vec<_>>()
+                        .join(",")
+                };
+                return Err(Failure(format!(
+                    "error: {name}{index} evaluates to {x} at q = [{}], qd = [{}], qdd = [{}]: \
+                     the state is too large for f64 arithmetic (an intermediate product \
+                     overflowed), so no number is printed",
+                    show(&q),
+                    show(&qd),
+                    show(&qdd)
+                )));
+            }
             if json {
                 let mut s = serde_json::to_string_pretty(&e).map_err(|e| Failure(e.to_string()))?;
                 s.push('\n');

@@ -43,6 +43,40 @@ pub fn evaluate(d: &Derivation, q: &[f64], qd: &[f64], qdd: &[f64]) -> Evaluatio
 }
 
 impl Evaluation {
+    /// Every entry as `(quantity, index, value)`, e.g. `("M", "[1,2]", 0.5)` (1-based).
+    pub fn entries(&self) -> Vec<(&'static str, String, f64)> {
+        let mut out = Vec::new();
+        for (name, m) in [
+            ("M", &self.m),
+            ("C", &self.c),
+            ("tool_jacobian", &self.tool_jacobian),
+        ] {
+            for (i, row) in m.iter().enumerate() {
+                for (j, x) in row.iter().enumerate() {
+                    out.push((name, format!("[{},{}]", i + 1, j + 1), *x));
+                }
+            }
+        }
+        for (name, v) in [
+            ("Cqd", &self.c_qd),
+            ("G", &self.g),
+            ("tau", &self.tau),
+            ("tool_position", &self.tool_position),
+        ] {
+            for (i, x) in v.iter().enumerate() {
+                out.push((name, format!("[{}]", i + 1), *x));
+            }
+        }
+        out
+    }
+
+    /// The first entry that is NaN or infinite, as in [`Evaluation::entries`]. `f64`
+    /// overflows where the state is extreme (`qd = 1e200` squares to infinity even when the
+    /// exact result is finite), and such a value must not pass for a result.
+    pub fn first_non_finite(&self) -> Option<(&'static str, String, f64)> {
+        self.entries().into_iter().find(|e| !e.2.is_finite())
+    }
+
     /// A human-readable rendering.
     pub fn to_text(&self) -> String {
         use std::fmt::Write as _;

@@ -15,7 +15,8 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// The corpus, sorted by file name, as (path relative to the workspace, text).
+/// The corpus, sorted by file name, as (path relative to the workspace, text). Files that
+/// are not UTF-8 (the encoding cases) are decoded here only to read their rule line.
 fn corpus() -> Vec<(String, String)> {
     let dir = root().join("tests/bad_models");
     let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
@@ -31,9 +32,33 @@ fn corpus() -> Vec<(String, String)> {
                 "tests/bad_models/{}",
                 p.file_name().unwrap().to_string_lossy()
             );
-            (name, std::fs::read_to_string(&p).expect("read"))
+            (name, decode(&std::fs::read(&p).expect("read")))
         })
         .collect()
+}
+
+/// UTF-8, or UTF-16 with a byte-order mark, or (lossily) anything else.
+fn decode(bytes: &[u8]) -> String {
+    let utf16 = |be: bool| {
+        let units: Vec<u16> = bytes[2..]
+            .chunks_exact(2)
+            .map(|c| {
+                if be {
+                    u16::from_be_bytes([c[0], c[1]])
+                } else {
+                    u16::from_le_bytes([c[0], c[1]])
+                }
+            })
+            .collect();
+        String::from_utf16_lossy(&units)
+    };
+    match bytes {
+        [0xFF, 0xFE, ..] => utf16(false),
+        [0xFE, 0xFF, ..] => utf16(true),
+        _ => String::from_utf8_lossy(bytes)
+            .trim_start_matches('\u{feff}')
+            .to_string(),
+    }
 }
 
 fn rule_of(text: &str) -> &str {
@@ -43,9 +68,15 @@ fn rule_of(text: &str) -> &str {
         .trim()
 }
 
-/// The rendered diagnostics of one file (loaded with a relative path, as the CLI would).
-fn render(name: &str, text: &str) -> String {
-    match parse_model(text, name) {
+/// Loads a corpus file as the CLI would (by its relative path: tests run in the workspace).
+#[allow(clippy::result_large_err)] // a test helper; the loader returns this type
+fn load(name: &str) -> Result<fcm_codegen::model::Model, fcm_codegen::model::ModelError> {
+    load_model(std::path::Path::new(name))
+}
+
+/// The rendered diagnostics of one file.
+fn render(name: &str) -> String {
+    match load(name) {
         Ok(model) => model.warnings.iter().map(render_warning).collect(),
         Err(e) => render_error(&e),
     }
@@ -60,7 +91,7 @@ fn every_bad_model_is_diagnosed() {
     for (name, text) in &corpus {
         *rules.entry(rule_of(text)).or_default() += 1;
         let is_warning = name.starts_with("tests/bad_models/warn_");
-        match parse_model(text, name) {
+        match load(name) {
             Ok(model) => {
                 assert!(is_warning, "{name} was accepted");
                 assert!(!model.warnings.is_empty(), "{name}: no warning");
@@ -78,8 +109,21 @@ fn every_bad_model_is_diagnosed() {
                 assert_eq!(e.file, *name);
             }
         }
-        let rendered = render(name, text);
+        let rendered = render(name);
         assert!(rendered.contains(&format!("--> {name}:")), "{rendered}");
+        // Sized for a person, whatever the input: no line longer than a window plus its
+        // gutter and label, nothing invisible.
+        for line in rendered.lines() {
+            assert!(
+                line.chars().count() <= 500,
+                "{name}: a line of {} characters",
+                line.chars().count()
+            );
+            assert!(
+                !line.chars().any(|c| c.is_control() && c != '\t'),
+                "{name}: {line:?}"
+            );
+        }
         snapshot.push_str(&format!("==> {name} ({})\n{rendered}\n", rule_of(text)));
     }
     let summary: Vec<String> = rules.iter().map(|(r, n)| format!("{r}: {n}")).collect();
@@ -110,6 +154,9 @@ fn every_rule_has_a_file() {
         "warn-com-outside-link",
         "warn-massless-with-inertia",
         "warn-singular-mass-matrix",
+        "name",
+        "underflow",
+        "encoding",
     ] {
         assert!(rules.contains(&rule), "no corpus file for rule {rule}");
     }
@@ -180,7 +227,7 @@ fn warnings_can_be_silenced() {
 #[test]
 fn cli_renders_the_same_diagnostic() {
     let bad = "tests/bad_models/dimension_length_for_angle.toml";
-    let expected = render(bad, &std::fs::read_to_string(root().join(bad)).unwrap());
+    let expected = render(bad);
     for args in [
         &["derive", "--model", bad][..],
         &["emit", "--model", bad],
@@ -205,6 +252,57 @@ fn cli_renders_the_same_diagnostic() {
         .unwrap();
     assert!(out.status.success());
     let stderr = String::from_utf8_lossy(&out.stderr);
-    let expected = render(warn, &std::fs::read_to_string(root().join(warn)).unwrap());
+    let expected = render(warn);
     assert_eq!(stderr.trim_end(), expected.trim_end());
+}
+
+/// The corpus of malformed scenario files under `tests/bad_scenarios/` (next to a copy of
+/// the cannon's model, `fcm.toml`, that they simulate): each is rejected before anything
+/// runs, located like a model file's errors, and snapshotted.
+#[test]
+fn every_bad_scenario_is_diagnosed() {
+    use fcm::sim::scenario::{load_scenarios, RawExperiment};
+    let dir = root().join("tests/bad_scenarios");
+    let mut files: Vec<String> = std::fs::read_dir(&dir)
+        .expect("tests/bad_scenarios")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".toml") && n != "fcm.toml")
+        .collect();
+    files.sort();
+    assert!(files.len() >= 40, "only {} bad scenarios", files.len());
+    let mut snapshot = String::new();
+    for f in &files {
+        let name = format!("tests/bad_scenarios/{f}");
+        let text = decode(&std::fs::read(root().join(&name)).unwrap());
+        let rule = rule_of(&text);
+        let e = match load_scenarios(std::path::Path::new(&name), &RawExperiment::default()) {
+            Ok(_) => panic!("{name} was accepted"),
+            Err(e) => e,
+        };
+        if rule != "empty" {
+            assert!(e.0.line > 0, "{name}: no location:\n{e}");
+            assert_eq!(e.0.file, name);
+        }
+        let rendered = e.to_string();
+        for line in rendered.lines() {
+            assert!(
+                line.chars().count() <= 500,
+                "{name}: a line of {} characters",
+                line.chars().count()
+            );
+        }
+        snapshot.push_str(&format!("==> {name} ({rule})\n{rendered}\n\n"));
+    }
+    // Command-line overrides are named by their option.
+    let e = load_scenarios(
+        &root().join("models/scenarios.toml"),
+        &RawExperiment {
+            duration: Some("1e9 s".into()),
+            ..RawExperiment::default()
+        },
+    )
+    .unwrap_err();
+    assert_eq!(e.0.field, "--duration", "{e}");
+    snapshot.push_str(&format!("==> --duration \"1e9 s\"\n{e}\n"));
+    insta::assert_snapshot!("bad_scenarios", snapshot);
 }

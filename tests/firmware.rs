@@ -14,9 +14,11 @@
 //!   difference is a bug (in the toolchain, QEMU, or a target-specific code path).
 //! * `f32` vs `f64`: within [`F32_F64_BOUND_RAD`], see there.
 //!
-//! Skips (printing why) only when `qemu-system-arm` is not installed, and the libgcc
-//! variant only when `arm-none-eabi-gcc` is not; CI installs both. A missing
-//! `thumbv7m-none-eabi` target or a failing build is an error, not a skip.
+//! The QEMU tests are reported as *ignored* (with the install command) on a machine
+//! without `qemu-system-arm`, and the libgcc variant without `arm-none-eabi-gcc`: the build
+//! script (build.rs) looks for them on `PATH`. CI installs both and fails if it cannot, so
+//! CI never skips them. A missing `thumbv7m-none-eabi` target or a failing build is an
+//! error, not a skip.
 
 #[allow(dead_code)]
 #[path = "../examples/cortex-m3/src/experiment.rs"]
@@ -226,33 +228,36 @@ fn check_firmware(extra: &[&str], host: &(Summary<f32>, Summary<f64>)) {
     check_f32_against_f64(s32, s64);
 }
 
-/// The firmware in QEMU, with compiler-builtins' soft-float and then with libgcc's:
-/// bit-identical to the host `f32` run, within the bounds of `f64`.
+/// The firmware in QEMU, with compiler-builtins' soft-float (Rust's default):
+/// bit-identical to the host `f32` run, within the bounds of `f64`. Ignored, with the
+/// install command, where `qemu-system-arm` is missing (the build script looks).
 #[test]
+#[cfg_attr(
+    not(fcm_has_qemu),
+    ignore = "needs qemu-system-arm (apt-get install -y qemu-system-arm); CI installs it"
+)]
 fn firmware_in_qemu_matches_the_host() {
-    if !qemu_available() {
-        println!(
-            "SKIPPED firmware_in_qemu_matches_the_host: `qemu-system-arm` is not installed \
-             (apt-get install -y qemu-system-arm); CI installs it, so CI never skips this"
-        );
-        return;
-    }
-    let host = host_runs();
-    check_firmware(&[], &host);
-    let gcc = Command::new("arm-none-eabi-gcc")
-        .arg("--version")
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if gcc {
-        check_firmware(&["--libgcc-float"], &host);
-    } else {
-        println!(
-            "SKIPPED the libgcc-float variant: `arm-none-eabi-gcc` is not installed \
-             (apt-get install -y gcc-arm-none-eabi); CI installs it, so CI never skips this"
-        );
-    }
+    assert!(
+        qemu_available(),
+        "qemu-system-arm was on PATH at build time but does not run"
+    );
+    check_firmware(&[], &host_runs());
 }
 
+/// The same with libgcc's hand-written Thumb-2 soft-float (`--libgcc-float`).
+#[test]
+#[cfg_attr(
+    not(all(fcm_has_qemu, fcm_has_arm_gcc)),
+    ignore = "needs qemu-system-arm and arm-none-eabi-gcc \
+              (apt-get install -y qemu-system-arm gcc-arm-none-eabi); CI installs them"
+)]
+fn firmware_with_libgcc_soft_float_matches_the_host() {
+    assert!(
+        qemu_available(),
+        "qemu-system-arm was on PATH at build time but does not run"
+    );
+    check_firmware(&["--libgcc-float"], &host_runs());
+}
 /// The host reference (the firmware's own experiment source, in `f64`) is the host
 /// simulator's `smc_jet` experiment (`fcm simulate --experiment smc_jet`): same model, same
 /// settings from models/scenarios.toml, so the same numbers up to `f64` rounding (the

@@ -405,7 +405,7 @@ fn scenario_errors_name_the_file_and_the_field() {
     );
     check(
         "[[experiment]]\nname = \"a\"\nduration = \"10 m\"\n",
-        &["s.toml", "experiment[0]", "`a`", "duration"],
+        &["s.toml:3:12", "experiment[0].duration", "not a time"],
     );
     check(
         "[[experiment]]\nname = \"a\"\ncontrol_rate = \"10 kW\"\n",
@@ -488,7 +488,7 @@ fn ten_kilohertz_resolves_the_closed_loop() {
         let s = shipped(RawExperiment {
             duration: Some("1 s".into()),
             control_rate: Some(rate.into()),
-            control: control.map(str::to_string),
+            control: control.map(Into::into),
             ..RawExperiment::default()
         });
         max_err(&find(&s, name).run(|_| {}).unwrap())

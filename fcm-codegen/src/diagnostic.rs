@@ -28,9 +28,10 @@
 //! - the source line is shown in a window of at most [`SNIPPET_WIDTH`] columns around the
 //!   span, elided with `...` on either side, and the caret run is at most
 //!   [`MAX_CARETS`] long (the header still gives the true column);
-//! - control characters (NUL, CR, tabs, DEL, ...), Unicode line and paragraph separators
-//!   and the byte-order mark are shown as Rust escapes (`\u{0}`), so that the caret
-//!   line always has something to point at and the terminal is not affected;
+//! - tabs are shown as four spaces; other control characters (NUL, CR, DEL, ...), Unicode
+//!   line and paragraph separators and the byte-order mark are shown as Rust escapes
+//!   (`\u{0}`), so that the caret line always has something to point at and the terminal
+//!   is not affected;
 //! - the reason and the notes are cut at [`MAX_MESSAGE_LEN`] characters each.
 //!
 //! A message's first line is the reason; each further line of [`ModelError::message`] (such
@@ -170,7 +171,9 @@ pub fn snippet(line: &str, column: usize, span_len: usize) -> Snippet {
         .chars()
         .filter(|c| *c != '\n')
         .map(|c| {
-            if needs_escape(c) {
+            if c == '\t' {
+                (c, "    ".to_string(), 4)
+            } else if needs_escape(c) {
                 let e: String = c.escape_default().collect();
                 let w = e.len();
                 (c, e, w)

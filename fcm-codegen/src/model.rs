@@ -230,6 +230,29 @@ pub struct ModelError {
     pub source_text: Option<String>,
 }
 
+impl ModelError {
+    /// An error at the byte range `span` of `text` (the contents of `file`), for loaders of
+    /// other files (scenarios) that report like the model loader does.
+    pub fn at(
+        file: &str,
+        text: &str,
+        span: Range<usize>,
+        field: &str,
+        message: impl Into<String>,
+    ) -> ModelError {
+        let (line, column, source_text) = locate(text, span.start);
+        ModelError {
+            file: file.to_string(),
+            line,
+            column,
+            span: Some(span),
+            field: field.to_string(),
+            message: message.into(),
+            source_text: Some(source_text),
+        }
+    }
+}
+
 /// A located warning: the model was accepted, but something looks wrong.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct ModelWarning {
@@ -498,6 +521,15 @@ fn example(dim: Dimension) -> &'static str {
         d if d == Dimension::DENSITY => "\"1000 kg/m^3\"",
         d if d == Dimension::VELOCITY => "\"14 m/s\"",
         _ => "\"100 mm\"",
+    }
+}
+
+/// A number for messages: plain when short, in exponent form when tiny or huge.
+fn short(x: f64) -> String {
+    if x == 0.0 || (1e-4..1e15).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
     }
 }
 
@@ -1259,6 +1291,21 @@ impl Loader<'_> {
         }
         let tol = INERTIA_TOLERANCE * scale;
         let span_of = |k: usize| spans.get(k).cloned().unwrap_or(t.span.clone());
+        // A moment about an axis is an integral of squares: never negative, however small
+        // (the tolerance below is for the rounding of products, not for the entries).
+        for (k, name) in ["ixx", "iyy", "izz"].into_iter().enumerate() {
+            if inertia[k][k].is_negative() {
+                return Err(self.error(
+                    span_of(k),
+                    &join(&t.path, name),
+                    format!(
+                        "{name} = {} kg m^2 is negative; a moment of inertia about an axis \
+                         is never negative",
+                        short(inertia[k][k].to_f64())
+                    ),
+                ));
+            }
+        }
         if let Some(why) = not_psd(&m, INERTIA_TOLERANCE) {
             return Err(self.error(
                 t.span.clone(),

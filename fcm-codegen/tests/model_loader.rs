@@ -293,8 +293,8 @@ fn inertia_not_psd() {
     assert_error(
         &err,
         line_of(&text, "-0.015"),
-        "links[1].inertia",
-        "not positive semi-definite",
+        "links[1].inertia.izz",
+        "izz = -0.015 kg m^2 is negative",
     );
 }
 

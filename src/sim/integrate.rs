@@ -196,7 +196,8 @@ pub struct Dopri5Options {
     pub min_factor: f64,
     /// Largest factor by which one step may grow the next.
     pub max_factor: f64,
-    /// Give up after this many steps (accepted plus rejected) in one call.
+    /// Give up once `stats` counts this many steps (accepted plus rejected), over all the
+    /// calls that share it: the budget of a whole run.
     pub max_steps: u64,
 }
 
@@ -248,7 +249,12 @@ impl std::fmt::Display for IntegrateError {
                 f,
                 "step size underflow at t = {t} (h = {h:e}): the problem is too stiff or singular"
             ),
-            IntegrateError::TooManySteps(n) => write!(f, "more than {n} steps in one interval"),
+            IntegrateError::TooManySteps(n) => write!(
+                f,
+                "Dormand-Prince took {n} steps (accepted and rejected) without finishing: the \
+                 tolerances are too tight for this run, or the dynamics too stiff; loosen \
+                 rtol/atol, or raise max_steps"
+            ),
             IntegrateError::NotFinite(t) => write!(f, "the state is not finite at t = {t}"),
         }
     }
@@ -308,7 +314,6 @@ pub fn dopri5<X: OdeState>(
     if *h <= 0.0 || !h.is_finite() {
         *h = initial_step(&x, &k1, t1 - t0, o);
     }
-    let mut steps = 0u64;
     while t < t1 {
         let remaining = t1 - t;
         // Land exactly on t1; avoid a sliver of a last step.
@@ -320,8 +325,7 @@ pub fn dopri5<X: OdeState>(
         if step <= f64::EPSILON * t.abs().max(1.0) * 4.0 {
             return Err(IntegrateError::StepUnderflow { t, h: step });
         }
-        steps += 1;
-        if steps > o.max_steps {
+        if stats.accepted + stats.rejected >= o.max_steps {
             return Err(IntegrateError::TooManySteps(o.max_steps));
         }
         let r = dopri5_step(f, t, &x, &k1, step);

@@ -71,13 +71,14 @@ pub struct SimulateArgs {
 
 impl SimulateArgs {
     fn overrides(&self) -> RawExperiment {
+        let cli = |v: &Option<String>| v.clone().map(Into::into);
         RawExperiment {
-            controller: self.controller.clone(),
-            disturbance: self.disturbance.clone(),
-            integrator: self.integrator.clone(),
-            control_rate: self.control_rate.clone(),
-            duration: self.duration.clone(),
-            control: self.continuous.then(|| "continuous".to_string()),
+            controller: cli(&self.controller),
+            disturbance: cli(&self.disturbance),
+            integrator: cli(&self.integrator),
+            control_rate: cli(&self.control_rate),
+            duration: cli(&self.duration),
+            control: self.continuous.then(|| "continuous".into()),
             ..RawExperiment::default()
         }
     }
@@ -155,7 +156,7 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
             ((s.settings.sampling.rate() / output_rate).round() as usize).max(1)
         });
         let path = out.join(format!("{}.csv", s.name));
-        std::fs::write(&path, csv::trace_csv(trace, every))
+        crate::atomic::write(&path, csv::trace_csv(trace, every))
             .map_err(|e| Failure(format!("cannot write {}: {e}", path.display())))?;
         written.push(path);
     }
@@ -168,7 +169,7 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
     written.extend(figures);
     let summary = summary::summary_markdown(&traces);
     let path = out.join("summary.md");
-    std::fs::write(&path, &summary)
+    crate::atomic::write(&path, &summary)
         .map_err(|e| Failure(format!("cannot write {}: {e}", path.display())))?;
     written.push(path);
 

@@ -354,13 +354,13 @@ fn write_figure(figure: &Figure, dir: &Path) -> io::Result<[PathBuf; 2]> {
         let path = path.display().to_string();
         move |e: String| io::Error::other(format!("drawing {path}: {e}"))
     };
-    {
-        let root = BitMapBackend::new(&png, figure.size).into_drawing_area();
+    crate::atomic::replace_with(&png, |tmp| {
+        let root = BitMapBackend::new(tmp, figure.size).into_drawing_area();
         draw_figure(&root, figure).map_err(context(&png))?;
         root.present()
             .map_err(|e| e.to_string())
-            .map_err(context(&png))?;
-    }
+            .map_err(context(&png))
+    })?;
     let mut text = String::new();
     {
         let root = SVGBackend::with_string(&mut text, figure.size).into_drawing_area();
@@ -369,7 +369,7 @@ fn write_figure(figure: &Figure, dir: &Path) -> io::Result<[PathBuf; 2]> {
             .map_err(|e| e.to_string())
             .map_err(context(&svg))?;
     }
-    std::fs::write(&svg, text)?;
+    crate::atomic::write(&svg, text)?;
     Ok([png, svg])
 }
 

@@ -24,6 +24,15 @@
 //! | `torque_limit`  | per joint, e.g. `["50 N m", "50 N m"]`   | none               |
 //! | `joint_limits`  | `true`: enforce the model's joint limits | `false`            |
 //! | `trajectory`    | per joint `{ amplitude, frequency, phase, offset }` | paper Section 5 |
+//! | `max_samples`   | the most samples one experiment records  | [`MAX_SAMPLES`]    |
+//! | `max_steps`     | the most integration steps it takes      | [`MAX_STEPS`]      |
+//!
+//! Every value is checked before anything runs, and every error names the file, line,
+//! column and field (or the command-line option): a duration shorter than one control
+//! period, a negative ramp time, a non-positive torque limit, a trajectory frequency at or
+//! above half the control rate, a Dormand-Prince `rtol` below [`MIN_RTOL`], and runs that
+//! would record more than `max_samples` samples or take more than `max_steps` steps are
+//! refused, saying how to raise the limit.
 //!
 //! The trajectory of joint `j` is `offset + amplitude sin(2 pi frequency t + phase)`; the
 //! paper's `theta1 = 0.1 sin(pi t)`, `theta2 = 0.1 cos(pi t)` is amplitude `"0.1 rad"`,
@@ -40,7 +49,11 @@
 //! (`tests/simulator.rs` checks this).
 
 use std::collections::BTreeMap;
+use std::ops::Range;
 use std::path::{Path, PathBuf};
+
+use fcm_codegen::diagnostic::render_error;
+use fcm_codegen::model::{ModelError, MAX_FILE_BYTES};
 
 use fcm_codegen::units::{parse_quantity, Dimension};
 use fcm_runtime::control::{PdGains, SmcGains};
@@ -215,47 +228,84 @@ fn missing(name: &str, table: &str) -> simulate::SimError {
     ))
 }
 
+/// One value of a scenario file (or of the command line) and where it was written.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Setting<T> {
+    /// The value.
+    pub value: T,
+    /// Its byte range in the scenario file; `None` for a command-line option.
+    pub span: Option<Range<usize>>,
+}
+
+impl<'de, T: serde::Deserialize<'de>> serde::Deserialize<'de> for Setting<T> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = toml::Spanned::<T>::deserialize(d)?;
+        Ok(Setting {
+            span: Some(s.span()),
+            value: s.into_inner(),
+        })
+    }
+}
+
+macro_rules! setting_from {
+    ($($t:ty => $v:ty),*) => {$(
+        impl From<$t> for Setting<$v> {
+            /// A value given on the command line (no location in a file).
+            fn from(value: $t) -> Self {
+                Setting { value: value.into(), span: None }
+            }
+        }
+    )*};
+}
+setting_from!(&str => String, String => String, f64 => f64, u32 => u32, u64 => u64, bool => bool);
+
+type Field<T> = Option<Setting<T>>;
+
 /// One layer of experiment settings as written (a `[defaults]` table, an `[[experiment]]`
 /// table, or the command-line overrides).
 #[derive(Clone, Debug, Default, PartialEq, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawExperiment {
     /// See the module docs for every field.
-    pub name: Option<String>,
+    pub name: Field<String>,
     #[allow(missing_docs)]
-    pub model: Option<String>,
+    pub model: Field<String>,
     #[allow(missing_docs)]
-    pub controller: Option<String>,
+    pub controller: Field<String>,
     #[allow(missing_docs)]
-    pub nominal_scale: Option<f64>,
+    pub nominal_scale: Field<f64>,
     #[allow(missing_docs)]
-    pub disturbance: Option<String>,
+    pub disturbance: Field<String>,
     #[allow(missing_docs)]
-    pub jet_ramp: Option<String>,
+    pub jet_ramp: Field<String>,
     #[allow(missing_docs)]
-    pub jet_ramp_time: Option<String>,
+    pub jet_ramp_time: Field<String>,
     #[allow(missing_docs)]
-    pub duration: Option<String>,
+    pub duration: Field<String>,
     #[allow(missing_docs)]
-    pub control_rate: Option<String>,
+    pub control_rate: Field<String>,
     #[allow(missing_docs)]
-    pub control: Option<String>,
+    pub control: Field<String>,
     #[allow(missing_docs)]
-    pub integrator: Option<String>,
+    pub integrator: Field<String>,
     #[allow(missing_docs)]
-    pub substeps: Option<u32>,
+    pub substeps: Field<u32>,
     #[allow(missing_docs)]
-    pub rtol: Option<f64>,
+    pub rtol: Field<f64>,
     #[allow(missing_docs)]
-    pub atol: Option<f64>,
+    pub atol: Field<f64>,
     #[allow(missing_docs)]
-    pub max_step: Option<String>,
+    pub max_step: Field<String>,
     #[allow(missing_docs)]
-    pub torque_limit: Option<Vec<String>>,
+    pub torque_limit: Field<Vec<Setting<String>>>,
     #[allow(missing_docs)]
-    pub joint_limits: Option<bool>,
+    pub joint_limits: Field<bool>,
     #[allow(missing_docs)]
-    pub trajectory: Option<Vec<RawSinusoid>>,
+    pub trajectory: Field<Vec<RawSinusoid>>,
+    #[allow(missing_docs)]
+    pub max_samples: Field<u64>,
+    #[allow(missing_docs)]
+    pub max_steps: Field<u64>,
 }
 
 /// One joint of a trajectory as written.
@@ -263,13 +313,13 @@ pub struct RawExperiment {
 #[serde(deny_unknown_fields)]
 pub struct RawSinusoid {
     /// Angle, e.g. `"0.1 rad"` (default 0).
-    pub amplitude: Option<String>,
+    pub amplitude: Field<String>,
     /// Rate, e.g. `"0.5 Hz"` (default 0).
-    pub frequency: Option<String>,
+    pub frequency: Field<String>,
     /// Angle (default 0).
-    pub phase: Option<String>,
+    pub phase: Field<String>,
     /// Angle (default 0).
-    pub offset: Option<String>,
+    pub offset: Field<String>,
 }
 
 impl RawExperiment {
@@ -296,7 +346,9 @@ impl RawExperiment {
             max_step,
             torque_limit,
             joint_limits,
-            trajectory
+            trajectory,
+            max_samples,
+            max_steps
         )
     }
 }
@@ -307,23 +359,39 @@ impl RawExperiment {
 pub struct RawScenarioFile {
     /// Values for every experiment.
     #[serde(default)]
-    pub defaults: RawExperiment,
+    pub defaults: Option<Setting<RawExperiment>>,
     /// The experiments, in order.
     #[serde(default)]
-    pub experiment: Vec<RawExperiment>,
+    pub experiment: Vec<Setting<RawExperiment>>,
 }
 
-/// A problem in a scenario file (or on the command line), with its location.
+/// A problem in a scenario file, on the command line, or in a model file an experiment
+/// names; located like a model file's errors and rendered the same way.
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub struct ScenarioError(pub String);
+pub struct ScenarioError(pub Box<ModelError>);
 
 impl std::fmt::Display for ScenarioError {
+    /// Rendered like a compiler diagnostic (several lines).
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
+        f.write_str(render_error(&self.0).trim_end())
     }
 }
 
 impl std::error::Error for ScenarioError {}
+
+/// The default limit on the samples (CSV rows before decimation) of one experiment: the
+/// whole trace is held in memory (about 0.5 KB a sample), so 2,000,000 samples (200 s at
+/// 10 kHz) take about 1 GB. `max_samples` raises it.
+pub const MAX_SAMPLES: u64 = 2_000_000;
+
+/// The default limit on the integration steps of one experiment (samples times RK4
+/// substeps, or Dormand-Prince steps, accepted and rejected): about a minute of CPU.
+/// `max_steps` raises it.
+pub const MAX_STEPS: u64 = 50_000_000;
+
+/// The smallest relative tolerance Dormand-Prince is given: below about 100 ulp of `f64`
+/// the error estimate is rounding noise and the step size collapses.
+pub const MIN_RTOL: f64 = 1e-14;
 
 /// Parses a rate such as `"10 kHz"`, `"500 Hz"` or `"1 MHz"`, in Hz (positive).
 pub fn parse_rate(text: &str) -> Result<f64, String> {
@@ -354,23 +422,29 @@ fn parse_hz(text: &str) -> Result<f64, String> {
     let v: f64 = num
         .parse()
         .map_err(|_| format!("malformed number in \"{text}\""))?;
+    let v = v * scale;
     if !(v.is_finite() && v >= 0.0) {
         return Err(format!(
             "a frequency must be finite and not negative, got \"{text}\""
         ));
     }
-    Ok(v * scale)
+    Ok(v)
 }
 
 /// Parses a quantity of `dimension` (e.g. `"10 s"`, `"0.1 ms"`, `"90 deg"`) to SI.
 pub fn parse_si(text: &str, dimension: Dimension, example: &str) -> Result<f64, String> {
     let q = parse_quantity(text).map_err(|e| format!("{e} in \"{text}\" (e.g. \"{example}\")"))?;
     if q.dimension != dimension {
+        let name = dimension
+            .name()
+            .unwrap_or("quantity of the expected dimension");
+        let article = if name.starts_with(['a', 'e', 'i', 'o', 'u']) {
+            "an"
+        } else {
+            "a"
+        };
         return Err(format!(
-            "\"{text}\" is not a {} (e.g. \"{example}\")",
-            dimension
-                .name()
-                .unwrap_or("quantity of the expected dimension")
+            "\"{text}\" is not {article} {name} (e.g. \"{example}\")"
         ));
     }
     Ok(q.to_si_f64())
@@ -381,11 +455,11 @@ pub fn parse_si(text: &str, dimension: Dimension, example: &str) -> Result<f64, 
 pub struct ModelCache(BTreeMap<PathBuf, fcm_codegen::model::Model>);
 
 impl ModelCache {
-    fn get(&mut self, path: &Path) -> Result<&fcm_codegen::model::Model, String> {
+    fn get(&mut self, path: &Path) -> Result<&fcm_codegen::model::Model, Box<ModelError>> {
         if !self.0.contains_key(path) {
-            let m = fcm_codegen::model::load_model(path).map_err(|e| e.to_string())?;
+            let m = fcm_codegen::model::load_model(path).map_err(Box::new)?;
             for w in &m.warnings {
-                eprintln!("{w}");
+                eprint!("{}", fcm_codegen::diagnostic::render_warning(w));
             }
             self.0.insert(path.to_path_buf(), m);
         }
@@ -393,41 +467,123 @@ impl ModelCache {
     }
 }
 
+/// A number for messages: plain when short, in exponent form when huge or tiny.
+fn g(x: f64) -> String {
+    if x == 0.0 || (1e-4..1e15).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+fn text(x: &Field<String>) -> Option<&str> {
+    x.as_ref().map(|s| s.value.as_str())
+}
+
 fn array<const N: usize>(v: &[f64], what: &str) -> Result<[f64; N], String> {
     v.try_into()
         .map_err(|_| format!("{what} has {} values for {N} joints", v.len()))
 }
 
+/// Where the settings of one experiment were written, for located errors.
+#[derive(Clone, Debug)]
+pub struct Origin<'a> {
+    /// The scenario file as named in messages.
+    pub file: &'a str,
+    /// Its text.
+    pub text: &'a str,
+    /// The experiment's index in the file.
+    pub index: usize,
+    /// The byte range of the experiment's table header (`[[experiment]]`).
+    pub table: Range<usize>,
+    /// The byte range of the table's contents: from its header to the next table's.
+    pub region: Range<usize>,
+}
+
+impl Origin<'_> {
+    /// An error about `field` of this experiment, at `span` (`None`: the command line).
+    fn error(&self, span: Option<&Range<usize>>, field: &str, message: String) -> ScenarioError {
+        let e = match span {
+            None => ModelError {
+                file: "the command line".to_string(),
+                line: 0,
+                column: 0,
+                span: None,
+                field: format!("--{}", field.replace('_', "-")),
+                message,
+                source_text: None,
+            },
+            Some(span) => {
+                let inherited = !(self.region.start <= span.start && span.end <= self.region.end);
+                let (path, message) = if inherited {
+                    (
+                        format!("defaults.{field}"),
+                        format!(
+                            "{message}\nhelp: set in [defaults], for experiment[{}]",
+                            self.index
+                        ),
+                    )
+                } else {
+                    (format!("experiment[{}].{field}", self.index), message)
+                };
+                ModelError::at(self.file, self.text, span.clone(), &path, message)
+            }
+        };
+        ScenarioError(Box::new(e))
+    }
+}
+
 /// Resolves one experiment: built-in defaults, then `raw` (already layered), against the
-/// model files under `base` (the scenario file's folder). `at` names the place in messages.
+/// model files under `base` (the scenario file's folder); `origin` locates its values.
 pub fn resolve(
     raw: &RawExperiment,
     base: &Path,
     models: &mut ModelCache,
-    at: &str,
+    origin: &Origin<'_>,
 ) -> Result<Scenario, ScenarioError> {
-    let err = |field: &str, msg: String| ScenarioError(format!("{at}, field `{field}`: {msg}"));
-    let name = raw
-        .name
-        .clone()
-        .ok_or_else(|| err("name", "missing; every experiment needs a name".into()))?;
-    let ok_name = !name.is_empty()
-        && name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
-    if !ok_name {
+    let table = Some(origin.table.clone());
+    let err = |s: &Option<Range<usize>>, field: &str, msg: String| -> ScenarioError {
+        origin.error(s.as_ref(), field, msg)
+    };
+    let at = |x: &Field<String>| x.as_ref().and_then(|s| s.span.clone());
+
+    let Some(name_setting) = raw.name.as_ref() else {
         return Err(err(
+            &table,
             "name",
-            format!("\"{name}\" must be letters, digits, `_` or `-` (it names a file)"),
+            "missing; every experiment needs a name".into(),
+        ));
+    };
+    let name = name_setting.value.clone();
+    if !fcm_codegen::model::is_valid_name(&name) {
+        let shown: String = name
+            .chars()
+            .take(64)
+            .flat_map(char::escape_default)
+            .collect();
+        return Err(err(
+            &name_setting.span,
+            "name",
+            format!(
+                "\"{shown}\" must be ASCII letters, digits, `_`, `-` or `.`, starting with a \
+                 letter or `_`, at most 64 characters (it names the output files)"
+            ),
         ));
     }
-    let at = format!("{at} (`{name}`)");
-    let err = |field: &str, msg: String| ScenarioError(format!("{at}, field `{field}`: {msg}"));
 
-    let model_path = base.join(raw.model.as_deref().unwrap_or("fcm.toml"));
-    let model = models.get(&model_path).map_err(|e| err("model", e))?;
+    let model_rel = text(&raw.model).unwrap_or("fcm.toml");
+    let model_path = base.join(model_rel);
+    let model = models.get(&model_path).map_err(|e| {
+        if e.line == 0 {
+            // The file could not be read: say so where the scenario names it.
+            err(&at(&raw.model), "model", e.message.clone())
+        } else {
+            ScenarioError(e)
+        }
+    })?;
     if model.chain.name != model::MODEL_NAME || model.chain.dof() != DOF {
         return Err(err(
+            &at(&raw.model),
             "model",
             format!(
                 "the simulator runs the compiled-in model \"{}\" ({DOF} joints); {} is \"{}\" ({} joints)",
@@ -439,38 +595,47 @@ pub fn resolve(
         ));
     }
 
-    let controller = match raw.controller.as_deref() {
+    let controller = match &raw.controller {
         None => ControllerKind::Pd,
-        Some(c) => ControllerKind::parse(c).ok_or_else(|| {
+        Some(c) => ControllerKind::parse(&c.value).ok_or_else(|| {
             err(
+                &c.span,
                 "controller",
-                format!("unknown controller \"{c}\"; expected pd, smc or smc_robust"),
+                format!(
+                    "unknown controller \"{}\"; expected pd, smc or smc_robust",
+                    c.value.escape_default()
+                ),
             )
         })?,
     };
-    let nominal_scale = raw.nominal_scale.unwrap_or(match controller {
-        ControllerKind::SmcRobust => 0.8,
-        _ => 1.0,
-    });
+    let nominal_scale = raw.nominal_scale.as_ref().map_or(
+        match controller {
+            ControllerKind::SmcRobust => 0.8,
+            _ => 1.0,
+        },
+        |s| s.value,
+    );
     if !(nominal_scale.is_finite() && nominal_scale > 0.0) {
         return Err(err(
+            &raw.nominal_scale.as_ref().and_then(|s| s.span.clone()),
             "nominal_scale",
             format!("must be positive, got {nominal_scale}"),
         ));
     }
     let control = model.control.as_ref();
+    let model_err = |e: String| err(&at(&raw.model), "model", e);
     let pd = match control.and_then(|c| c.pd.as_ref()) {
         Some(g) => Some(PdGains {
-            kp: array(&g.kp, "kp").map_err(|e| err("model", e))?,
-            kd: array(&g.kd, "kd").map_err(|e| err("model", e))?,
+            kp: array(&g.kp, "kp").map_err(model_err)?,
+            kd: array(&g.kd, "kd").map_err(model_err)?,
         }),
         None => None,
     };
     let smc = match control.and_then(|c| c.smc.as_ref()) {
         Some(g) => Some(SmcGains {
-            lambda: array(&g.lambda, "lambda").map_err(|e| err("model", e))?,
-            k: array(&g.k, "k").map_err(|e| err("model", e))?,
-            phi: array(&g.phi, "phi").map_err(|e| err("model", e))?,
+            lambda: array(&g.lambda, "lambda").map_err(model_err)?,
+            k: array(&g.k, "k").map_err(model_err)?,
+            phi: array(&g.phi, "phi").map_err(model_err)?,
         }),
         None => None,
     };
@@ -480,6 +645,7 @@ pub fn resolve(
     };
     if !has {
         return Err(err(
+            &at(&raw.controller).or(table.clone()),
             "controller",
             format!(
                 "{} has no [control.{needs}] table for controller \"{}\"",
@@ -489,12 +655,16 @@ pub fn resolve(
         ));
     }
 
-    let disturbance = match raw.disturbance.as_deref() {
+    let disturbance = match &raw.disturbance {
         None => DisturbanceModel::None,
-        Some(d) => DisturbanceModel::parse(d).ok_or_else(|| {
+        Some(d) => DisturbanceModel::parse(&d.value).ok_or_else(|| {
             err(
+                &d.span,
                 "disturbance",
-                format!("unknown disturbance \"{d}\"; expected none, physical or paper"),
+                format!(
+                    "unknown disturbance \"{}\"; expected none, physical or paper",
+                    d.value.escape_default()
+                ),
             )
         })?,
     };
@@ -503,120 +673,269 @@ pub fn resolve(
         (Some(j), _) => j.reaction_force(),
         (None, _) => {
             return Err(err(
+                &at(&raw.disturbance),
                 "disturbance",
                 format!("{} has no [jet] table", model_path.display()),
             ))
         }
     };
-    let ramp_time = match raw.jet_ramp_time.as_deref() {
+    let ramp_time = match &raw.jet_ramp_time {
         None => 0.5,
-        Some(t) => parse_si(t, Dimension::TIME, "0.5 s").map_err(|e| err("jet_ramp_time", e))?,
+        Some(t) => {
+            let v = parse_si(&t.value, Dimension::TIME, "0.5 s")
+                .map_err(|e| err(&t.span, "jet_ramp_time", e))?;
+            if v <= 0.0 {
+                return Err(err(
+                    &t.span,
+                    "jet_ramp_time",
+                    format!("must be positive, got {v} s"),
+                ));
+            }
+            v
+        }
     };
-    let ramp = match raw.jet_ramp.as_deref() {
+    let ramp = match text(&raw.jet_ramp) {
         None | Some("none") => Ramp::None,
         Some("linear") => Ramp::Linear { time: ramp_time },
         Some("smoothstep") => Ramp::Smoothstep { time: ramp_time },
         Some(r) => {
             return Err(err(
+                &at(&raw.jet_ramp),
                 "jet_ramp",
-                format!("unknown ramp \"{r}\"; expected none, linear or smoothstep"),
+                format!(
+                    "unknown ramp \"{}\"; expected none, linear or smoothstep",
+                    r.escape_default()
+                ),
             ))
         }
     };
 
-    let duration = match raw.duration.as_deref() {
+    let duration = match &raw.duration {
         None => 10.0,
-        Some(t) => parse_si(t, Dimension::TIME, "10 s").map_err(|e| err("duration", e))?,
+        Some(t) => {
+            parse_si(&t.value, Dimension::TIME, "10 s").map_err(|e| err(&t.span, "duration", e))?
+        }
     };
-    if duration < 0.0 {
-        return Err(err("duration", "must not be negative".into()));
+    if duration <= 0.0 {
+        return Err(err(
+            &at(&raw.duration),
+            "duration",
+            format!("must be positive, got {duration} s"),
+        ));
     }
-    let rate = match raw.control_rate.as_deref() {
+    let rate = match &raw.control_rate {
         None => 10_000.0,
-        Some(r) => parse_rate(r).map_err(|e| err("control_rate", e))?,
+        Some(r) => parse_rate(&r.value).map_err(|e| err(&r.span, "control_rate", e))?,
     };
-    let sampling = match raw.control.as_deref() {
+    if duration * rate < 1.0 {
+        return Err(err(
+            &at(&raw.duration).or(at(&raw.control_rate)),
+            if at(&raw.duration).is_some() || at(&raw.control_rate).is_none() {
+                "duration"
+            } else {
+                "control_rate"
+            },
+            format!(
+                "a duration of {} s is shorter than one control period (1 / {} Hz = {} s): \
+                 the run would record a single sample",
+                g(duration),
+                g(rate),
+                g(1.0 / rate)
+            ),
+        ));
+    }
+    let samples = (duration * rate).round() + 1.0;
+    let max_samples = raw.max_samples.as_ref().map_or(MAX_SAMPLES, |s| s.value);
+    if samples > max_samples as f64 {
+        // Point at a command-line option if one caused it, else at the rate if written.
+        // Point at the one that is further from the default (10 s, 10 kHz).
+        let blame_duration = raw.control_rate.is_none()
+            || (raw.duration.is_some() && duration / 10.0 >= rate / 10_000.0);
+        let (span, field) = if blame_duration {
+            (at(&raw.duration), "duration")
+        } else {
+            (at(&raw.control_rate), "control_rate")
+        };
+        return Err(err(
+            &span,
+            field,
+            format!(
+                "{} s at {} Hz is {} samples; at most {max_samples} are recorded (the trace \
+                 is held in memory, about 0.5 KB a sample)\nhelp: shorten the run, lower \
+                 control_rate, or raise the limit with `max_samples = N` (N >= {})",
+                g(duration),
+                g(rate),
+                g(samples),
+                g(samples)
+            ),
+        ));
+    }
+    let sampling = match text(&raw.control) {
         None | Some("zero_order_hold") => Sampling::ZeroOrderHold(rate),
         Some("continuous") => Sampling::Continuous(rate),
         Some(c) => {
             return Err(err(
+                &at(&raw.control),
                 "control",
-                format!("unknown sampling \"{c}\"; expected zero_order_hold or continuous"),
+                format!(
+                    "unknown sampling \"{}\"; expected zero_order_hold or continuous",
+                    c.escape_default()
+                ),
             ))
         }
     };
-    let integrator = match raw.integrator.as_deref() {
+    let max_steps = raw.max_steps.as_ref().map_or(MAX_STEPS, |s| s.value);
+    let integrator = match text(&raw.integrator) {
         None | Some("rk4") => {
-            let substeps = raw.substeps.unwrap_or(1);
+            let substeps = raw.substeps.as_ref().map_or(1, |s| s.value);
+            let span = raw.substeps.as_ref().and_then(|s| s.span.clone());
             if substeps == 0 {
-                return Err(err("substeps", "must be at least 1".into()));
+                return Err(err(&span, "substeps", "must be at least 1".into()));
+            }
+            let steps = (samples - 1.0) * f64::from(substeps);
+            if steps > max_steps as f64 {
+                return Err(err(
+                    &span.or(at(&raw.duration)),
+                    "substeps",
+                    format!(
+                        "{substeps} RK4 substeps for each of {} control periods is {} steps; \
+                         at most {max_steps} are taken (about a minute of CPU)\nhelp: lower \
+                         substeps or the duration, or raise the limit with `max_steps = N` \
+                         (N >= {})",
+                        g(samples - 1.0),
+                        g(steps),
+                        g(steps)
+                    ),
+                ));
             }
             Integrator::Rk4 { substeps }
         }
         Some("dopri5") => {
             let mut o = Dopri5Options {
-                rtol: raw.rtol.unwrap_or(1e-10),
-                atol: raw.atol.unwrap_or(1e-12),
+                rtol: raw.rtol.as_ref().map_or(1e-10, |s| s.value),
+                atol: raw.atol.as_ref().map_or(1e-12, |s| s.value),
+                max_steps,
                 ..Dopri5Options::default()
             };
-            if !(o.rtol > 0.0 && o.atol > 0.0) {
-                return Err(err("rtol", "rtol and atol must be positive".into()));
+            let rspan = raw.rtol.as_ref().and_then(|s| s.span.clone());
+            let aspan = raw.atol.as_ref().and_then(|s| s.span.clone());
+            if !(o.rtol.is_finite() && o.rtol >= MIN_RTOL) {
+                return Err(err(
+                    &rspan,
+                    "rtol",
+                    format!(
+                        "rtol = {:e} is below what f64 arithmetic can resolve; it must be at \
+                         least {MIN_RTOL:e}",
+                        o.rtol
+                    ),
+                ));
             }
-            if let Some(m) = raw.max_step.as_deref() {
-                o.max_step =
-                    parse_si(m, Dimension::TIME, "0.1 ms").map_err(|e| err("max_step", e))?;
+            if !(o.atol.is_finite() && o.atol > 0.0) {
+                return Err(err(
+                    &aspan,
+                    "atol",
+                    format!("atol must be positive, got {}", g(o.atol)),
+                ));
+            }
+            if let Some(m) = &raw.max_step {
+                o.max_step = parse_si(&m.value, Dimension::TIME, "0.1 ms")
+                    .map_err(|e| err(&m.span, "max_step", e))?;
+                if o.max_step <= 0.0 {
+                    return Err(err(
+                        &m.span,
+                        "max_step",
+                        format!("must be positive, got {} s", g(o.max_step)),
+                    ));
+                }
             }
             Integrator::Dopri5(o)
         }
         Some(i) => {
             return Err(err(
+                &at(&raw.integrator),
                 "integrator",
-                format!("unknown integrator \"{i}\"; expected rk4 or dopri5"),
+                format!(
+                    "unknown integrator \"{}\"; expected rk4 or dopri5",
+                    i.escape_default()
+                ),
             ))
         }
     };
     let torque_limit = match &raw.torque_limit {
         None => None,
         Some(v) => {
-            let vals: Vec<f64> = v
-                .iter()
-                .map(|t| parse_si(t, Dimension::TORQUE, "50 N m"))
-                .collect::<Result<_, _>>()
-                .map_err(|e| err("torque_limit", e))?;
-            Some(array(&vals, "torque_limit").map_err(|e| err("torque_limit", e))?)
+            let mut vals = Vec::with_capacity(v.value.len());
+            for (j, t) in v.value.iter().enumerate() {
+                let field = format!("torque_limit[{j}]");
+                let x = parse_si(&t.value, Dimension::TORQUE, "50 N m")
+                    .map_err(|e| err(&t.span, &field, e))?;
+                if x.is_nan() || x <= 0.0 {
+                    return Err(err(
+                        &t.span,
+                        &field,
+                        format!(
+                            "a torque limit is a magnitude |tau| <= limit and must be positive, \
+                             got {x} N m"
+                        ),
+                    ));
+                }
+                vals.push(x);
+            }
+            Some(array(&vals, "torque_limit").map_err(|e| err(&v.span, "torque_limit", e))?)
         }
     };
     let joint_limits = raw
         .joint_limits
-        .unwrap_or(false)
+        .as_ref()
+        .is_some_and(|s| s.value)
         .then_some(model::JOINT_LIMITS);
     let trajectory = match &raw.trajectory {
         None => paper_trajectory(),
         Some(v) => {
-            if v.len() != DOF {
+            if v.value.len() != DOF {
                 return Err(err(
+                    &v.span,
                     "trajectory",
-                    format!("has {} joints; the model has {DOF}", v.len()),
+                    format!("has {} joints; the model has {DOF}", v.value.len()),
                 ));
             }
             let mut out = paper_trajectory();
-            for (j, s) in v.iter().enumerate() {
-                let angle = |x: &Option<String>, f: &str| -> Result<f64, ScenarioError> {
+            for (j, s) in v.value.iter().enumerate() {
+                let angle = |x: &Field<String>, f: &str| -> Result<f64, ScenarioError> {
                     match x {
                         None => Ok(0.0),
-                        Some(t) => parse_si(t, Dimension::ANGLE, "0.1 rad")
-                            .map_err(|e| err(&format!("trajectory[{j}].{f}"), e)),
+                        Some(t) => parse_si(&t.value, Dimension::ANGLE, "0.1 rad")
+                            .map_err(|e| err(&t.span, &format!("trajectory[{j}].{f}"), e)),
                     }
                 };
+                let amplitude = angle(&s.amplitude, "amplitude")?;
                 let frequency = match &s.frequency {
                     None => 0.0,
                     Some(t) => {
-                        parse_hz(t).map_err(|e| err(&format!("trajectory[{j}].frequency"), e))?
+                        let field = format!("trajectory[{j}].frequency");
+                        let f = parse_hz(&t.value).map_err(|e| err(&t.span, &field, e))?;
+                        // The controller samples the trajectory: above half its rate the
+                        // samples alias, and the accelerations `A (2 pi f)^2` soon overflow.
+                        if f >= rate / 2.0 {
+                            return Err(err(
+                                &t.span,
+                                &field,
+                                format!(
+                                    "{} Hz is at or above half the control rate ({} Hz): a \
+                                     controller sampled at {} Hz cannot follow it",
+                                    g(f),
+                                    g(rate / 2.0),
+                                    g(rate)
+                                ),
+                            ));
+                        }
+                        f
                     }
                 };
+                let omega = 2.0 * core::f64::consts::PI * frequency;
                 out[j] = Sinusoid {
-                    amplitude: angle(&s.amplitude, "amplitude")?,
-                    omega: 2.0 * core::f64::consts::PI * frequency,
+                    amplitude,
+                    omega,
                     phase: angle(&s.phase, "phase")?,
                     offset: angle(&s.offset, "offset")?,
                 };
@@ -655,34 +974,69 @@ pub fn load_scenarios(
     overrides: &RawExperiment,
 ) -> Result<Vec<Scenario>, ScenarioError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| ScenarioError(format!("{file}: cannot read the scenario file: {e}")))?;
-    let raw: RawScenarioFile =
-        toml::from_str(&text).map_err(|e| ScenarioError(format!("{file}: {e}")))?;
-    if raw.defaults.name.is_some() {
-        return Err(ScenarioError(format!(
-            "{file}: [defaults], field `name`: a name belongs to one experiment"
-        )));
+    let text = fcm_codegen::model::read_source(path, "scenario file", MAX_FILE_BYTES)
+        .map_err(|e| ScenarioError(Box::new(e)))?;
+    let located = |span: Range<usize>, field: &str, message: String| {
+        ScenarioError(Box::new(ModelError::at(&file, &text, span, field, message)))
+    };
+    let raw: RawScenarioFile = toml::from_str(&text).map_err(|e| {
+        let span = e.span().unwrap_or(0..0);
+        located(span, "", e.message().trim().to_string())
+    })?;
+    let defaults = raw.defaults.clone().map(|d| d.value).unwrap_or_default();
+    if let Some(n) = &defaults.name {
+        return Err(located(
+            n.span.clone().unwrap_or(0..0),
+            "defaults.name",
+            "a name belongs to one experiment, not to [defaults]".into(),
+        ));
     }
     if raw.experiment.is_empty() {
-        return Err(ScenarioError(format!("{file}: no [[experiment]] tables")));
+        return Err(ScenarioError(Box::new(ModelError {
+            file: file.clone(),
+            line: 0,
+            column: 0,
+            span: None,
+            field: String::new(),
+            message: "no [[experiment]] tables: nothing to simulate".into(),
+            source_text: None,
+        })));
     }
     let base = path.parent().unwrap_or(Path::new("."));
     let mut models = ModelCache::default();
     let mut out: Vec<Scenario> = Vec::new();
+    // Table spans cover their headers only: a table's values lie between its header and
+    // the next one.
+    let mut headers: Vec<usize> = raw
+        .experiment
+        .iter()
+        .chain(&raw.defaults)
+        .filter_map(|t| t.span.as_ref().map(|s| s.start))
+        .collect();
+    headers.sort_unstable();
     for (i, e) in raw.experiment.iter().enumerate() {
-        let layered = raw.defaults.overridden_by(e).overridden_by(overrides);
-        let s = resolve(
-            &layered,
-            base,
-            &mut models,
-            &format!("{file}: experiment[{i}]"),
-        )?;
-        if out.iter().any(|o| o.name == s.name) {
-            return Err(ScenarioError(format!(
-                "{file}: experiment[{i}], field `name`: \"{}\" is used twice",
-                s.name
-            )));
+        let layered = defaults.overridden_by(&e.value).overridden_by(overrides);
+        let table = e.span.clone().unwrap_or(0..0);
+        let end = headers
+            .iter()
+            .copied()
+            .find(|&h| h > table.start)
+            .unwrap_or(text.len());
+        let origin = Origin {
+            file: &file,
+            text: &text,
+            index: i,
+            region: table.start..end,
+            table,
+        };
+        let s = resolve(&layered, base, &mut models, &origin)?;
+        if let Some(j) = out.iter().position(|o| o.name == s.name) {
+            let span = layered.name.as_ref().and_then(|n| n.span.clone());
+            return Err(origin.error(
+                span.as_ref(),
+                "name",
+                format!("\"{}\" is used twice (also by experiment[{j}])", s.name),
+            ));
         }
         out.push(s);
     }
