@@ -17,7 +17,10 @@ fn compile(c: &mut Criterion) {
         g.bench_function(name, |b| {
             b.iter(|| {
                 let model = fcm_codegen::model::load_model(&path).expect("model loads");
-                fcm_codegen::generate_model(&model, name).code.len()
+                fcm_codegen::generate_model(&model, name)
+                    .expect("derives")
+                    .code
+                    .len()
             })
         });
     }

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use fcm_codegen::model::{load_model, Model};
-use fcm_symbolic::{derive, DeriveOptions, Parameters};
+use fcm_symbolic::{DeriveOptions, Parameters};
 
 use crate::equations::{self, Format};
 use crate::evaluate::evaluate;
@@ -113,6 +113,17 @@ fn load(path: &Path) -> Result<Model, Failure> {
     Ok(model)
 }
 
+/// Derives within the model's work limit; the error rendered like a loading error.
+fn derive_checked(m: &Model, options: &DeriveOptions) -> Result<fcm_symbolic::Derivation, Failure> {
+    fcm_codegen::derive_model(m, options).map_err(|e| {
+        Failure(
+            fcm_codegen::diagnostic::render_error(&e)
+                .trim_end()
+                .to_string(),
+        )
+    })
+}
+
 fn state(name: &str, v: Vec<f64>, n: usize) -> Result<Vec<f64>, Failure> {
     if v.is_empty() && name != "--q" {
         return Ok(vec![0.0; n]);
@@ -148,7 +159,7 @@ pub fn run(cli: Cli) -> Result<String, Failure> {
                 },
                 ..DeriveOptions::default()
             };
-            let d = derive(&m.chain, &options);
+            let d = derive_checked(&m, &options)?;
             let name = file_label(&model);
             Ok(match format {
                 Format::Text => {
@@ -190,7 +201,14 @@ pub fn run(cli: Cli) -> Result<String, Failure> {
                 method: method.method(),
                 ..DeriveOptions::default()
             };
-            let code = fcm_codegen::generate_model_with(&m, &file_label(&model), &options);
+            let code = fcm_codegen::generate_model_with(&m, &file_label(&model), &options)
+                .map_err(|e| {
+                    Failure(
+                        fcm_codegen::diagnostic::render_compile_error(&e)
+                            .trim_end()
+                            .to_string(),
+                    )
+                })?;
             let table = stats_table(&code.counts);
             match output {
                 Some(path) => {
@@ -218,7 +236,7 @@ pub fn run(cli: Cli) -> Result<String, Failure> {
             let q = state("--q", q, n)?;
             let qd = state("--qd", qd, n)?;
             let qdd = state("--qdd", qdd, n)?;
-            let d = derive(&m.chain, &DeriveOptions::default());
+            let d = derive_checked(&m, &DeriveOptions::default())?;
             let e = evaluate(&d, &q, &qd, &qdd);
             if let Some((name, index, x)) = e.first_non_finite() {
                 let show = |v: &[f64]| {

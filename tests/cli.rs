@@ -112,7 +112,9 @@ fn eval_agrees_with_the_compiled_in_model() {
 #[test]
 fn emit_is_identical_across_processes_and_matches_the_library() {
     let model = fcm_codegen::model::load_model(&root().join("models/fcm.toml")).unwrap();
-    let lib = fcm_codegen::generate_model(&model, "fcm.toml").code;
+    let lib = fcm_codegen::generate_model(&model, "fcm.toml")
+        .unwrap()
+        .code;
     for _ in 0..3 {
         let out = fcm(&["emit"]);
         assert!(out.status.success());

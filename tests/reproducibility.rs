@@ -62,7 +62,7 @@ fn emit_is_identical_across_processes_and_threads() {
                 .map(|_| {
                     s.spawn(|| {
                         let m = fcm_codegen::model::load_model(&path).unwrap();
-                        fcm_codegen::generate_model(&m, &label).code
+                        fcm_codegen::generate_model(&m, &label).unwrap().code
                     })
                 })
                 .collect();

@@ -27,7 +27,7 @@ fn derived_equations_and_generated_code() {
         let d = derive(&model.chain, &DeriveOptions::default());
         let header = format!("equations of model \"{}\" ({label})", model.chain.name);
         let text = fcm::equations::text(&d, &header);
-        let code = fcm_codegen::generate_model(&model, &label);
+        let code = fcm_codegen::generate_model(&model, &label).unwrap();
         settings().bind(|| {
             insta::assert_snapshot!(format!("{name}_equations"), text);
             insta::assert_snapshot!(format!("{name}_generated"), code.code);
@@ -51,8 +51,8 @@ fn symbolic_equations_of_the_cannon() {
 fn generation_is_deterministic_in_process() {
     for (_, path) in fcm_test_models::MODEL_FILES {
         let model = load_model(&root().join(path)).expect("model loads");
-        let a = fcm_codegen::generate_model(&model, "m.toml").code;
-        let b = fcm_codegen::generate_model(&model, "m.toml").code;
+        let a = fcm_codegen::generate_model(&model, "m.toml").unwrap().code;
+        let b = fcm_codegen::generate_model(&model, "m.toml").unwrap().code;
         assert_eq!(a, b, "{path}: two generations differ");
     }
 }

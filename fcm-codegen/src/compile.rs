@@ -4,7 +4,7 @@ use std::fs;
 use std::io;
 use std::path::{Path, PathBuf};
 
-use fcm_symbolic::{derive, Chain, DeriveOptions, JointKind};
+use fcm_symbolic::{try_derive, Chain, Derivation, DeriveOptions, JointKind};
 
 use crate::generate::{generate, GeneratedCode, ModuleInfo};
 use crate::model::{load_model, Model, ModelError, ModelWarning};
@@ -116,7 +116,7 @@ impl Config {
             .model
             .file_name()
             .map_or_else(|| "model".to_string(), |n| n.to_string_lossy().into_owned());
-        let code = generate_model_with(&model, &label, &self.options);
+        let code = generate_model_with(&model, &label, &self.options)?;
         Ok((model, code))
     }
 
@@ -166,15 +166,36 @@ pub fn module_info(model: &Model, source: &str) -> ModuleInfo {
     }
 }
 
+/// Derives a loaded model within its work limit ([`Model::max_derivation_work`]; the
+/// `max_work` of `options` is replaced by it): a chain too long or too oblique to derive in
+/// reasonable time and memory is a located error, not a hang.
+pub fn derive_model(model: &Model, options: &DeriveOptions) -> Result<Derivation, Box<ModelError>> {
+    let options = DeriveOptions {
+        max_work: model.max_derivation_work,
+        ..*options
+    };
+    try_derive(&model.chain, &options).map_err(|e| {
+        Box::new(model.chain_error(format!(
+            "{e}\nhelp: docs/performance.md gives the cost of long and oblique chains; if this \
+             one is meant, raise the limit with `max_derivation_work = {}` in [model]",
+            e.max_work.saturating_mul(4)
+        )))
+    })
+}
+
 /// Derives and emits a loaded model; `source` names it in the header.
-pub fn generate_model(model: &Model, source: &str) -> GeneratedCode {
+pub fn generate_model(model: &Model, source: &str) -> Result<GeneratedCode, Error> {
     generate_model_with(model, source, &DeriveOptions::default())
 }
 
 /// [`generate_model`] with explicit derivation options.
-pub fn generate_model_with(model: &Model, source: &str, options: &DeriveOptions) -> GeneratedCode {
-    let d = derive(&model.chain, options);
-    generate(&d, &module_info(model, source))
+pub fn generate_model_with(
+    model: &Model,
+    source: &str,
+    options: &DeriveOptions,
+) -> Result<GeneratedCode, Error> {
+    let d = derive_model(model, options).map_err(Error::Model)?;
+    Ok(generate(&d, &module_info(model, source)))
 }
 
 /// Writes `contents` to `path` unless it already holds exactly that; atomically (a

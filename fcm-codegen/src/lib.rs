@@ -32,4 +32,6 @@ pub mod lower;
 pub mod model;
 pub mod units;
 
-pub use compile::{generate_model, generate_model_with, write_if_changed, Compiled, Config, Error};
+pub use compile::{
+    derive_model, generate_model, generate_model_with, write_if_changed, Compiled, Config, Error,
+};

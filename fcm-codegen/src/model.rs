@@ -156,6 +156,29 @@ pub struct Model {
     pub source_name: String,
     /// Suspicious but accepted content.
     pub warnings: Vec<ModelWarning>,
+    /// The most simplifier work the derivation may take (`max_derivation_work` in
+    /// `[model]`, default [`fcm_symbolic::MAX_WORK`]).
+    pub max_derivation_work: u64,
+    /// Where the chain is written (the `[model]` table), for errors found after loading.
+    site: Option<ModelError>,
+}
+
+impl Model {
+    /// A located error about the chain as a whole (e.g. that its derivation is too
+    /// large), pointing at `[model]`.
+    pub fn chain_error(&self, message: impl Into<String>) -> ModelError {
+        let mut e = self.site.clone().unwrap_or_else(|| ModelError {
+            file: self.source_name.clone(),
+            line: 0,
+            column: 0,
+            span: None,
+            field: String::new(),
+            message: String::new(),
+            source_text: None,
+        });
+        e.message = message.into();
+        e
+    }
 }
 
 /// The water jet leaving the nozzle (paper, Section 4.1).
@@ -456,6 +479,8 @@ pub fn parse_model_with(
         file: source_name,
         warnings: Vec::new(),
         options: *options,
+        max_work: fcm_symbolic::MAX_WORK,
+        site: None,
     };
     let root = match DeTable::parse(text) {
         Ok(root) => root,
@@ -477,6 +502,8 @@ pub fn parse_model_with(
         control,
         source_name: source_name.to_string(),
         warnings: loader.warnings,
+        max_derivation_work: loader.max_work,
+        site: loader.site,
     })
 }
 
@@ -559,6 +586,8 @@ struct Loader<'s> {
     file: &'s str,
     warnings: Vec<ModelWarning>,
     options: LoadOptions,
+    max_work: u64,
+    site: Option<ModelError>,
 }
 
 impl Loader<'_> {
@@ -947,9 +976,28 @@ impl Loader<'_> {
                 "convention",
                 "gravity",
                 "max_joints",
+                "max_derivation_work",
                 "accept_singular_mass_matrix",
             ],
         )?;
+        let max_work = match self.optional(&mt, "max_derivation_work") {
+            Some((v, f)) => {
+                let n = self.plain_number(v, &f)?;
+                match n.as_integer() {
+                    Some(k) if k >= 1 => u64::try_from(k).unwrap_or(u64::MAX),
+                    _ => {
+                        return Err(self.error(
+                            v.span(),
+                            &f,
+                            format!("max_derivation_work must be a positive integer, found {n}"),
+                        ))
+                    }
+                }
+            }
+            None => fcm_symbolic::MAX_WORK,
+        };
+        self.max_work = max_work;
+        self.site = Some(self.error(mt.span.clone(), "model", ""));
         let max_joints = match self.optional(&mt, "max_joints") {
             Some((v, f)) => {
                 let n = self.plain_number(v, &f)?;

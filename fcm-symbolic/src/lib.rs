@@ -28,5 +28,7 @@ pub use chain::{Angle, Chain, Convention, Joint, JointKind, Link, Tool};
 pub use expr::{Arena, Id, Node, Var, VarKind};
 pub use number::{Number, Rational};
 pub use poly::Poly;
-pub use rigid_body::{derive, Derivation, DeriveOptions, Method, Parameters};
+pub use rigid_body::{
+    derive, try_derive, Derivation, DerivationTooLarge, DeriveOptions, Method, Parameters, MAX_WORK,
+};
 pub use simplify::Simplifier;

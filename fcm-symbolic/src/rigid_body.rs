@@ -60,7 +60,15 @@ pub struct DeriveOptions {
     /// results hold exactly as identities in those symbols, which is what exact checks such
     /// as the skew-symmetry of `Mdot - 2C` need; [`Derivation::evaluate`] still works.
     pub fold_angles: bool,
+    /// The most simplifier work ([`Simplifier::work`]) [`try_derive`] spends before it
+    /// gives up; [`MAX_WORK`] by default. [`derive`] ignores it.
+    pub max_work: u64,
 }
+
+/// The default [`DeriveOptions::max_work`]: 2,500,000 polynomial terms, about 30 s and
+/// 2.5 GB on a 2-core machine (derivation and emission). A 12-joint chain with twists
+/// and offsets that are not right angles takes 1.8 million; the PUMA 560 22,000.
+pub const MAX_WORK: u64 = 2_500_000;
 
 impl Default for DeriveOptions {
     fn default() -> DeriveOptions {
@@ -69,9 +77,39 @@ impl Default for DeriveOptions {
             budget: 256,
             method: Method::Auto,
             fold_angles: true,
+            max_work: MAX_WORK,
         }
     }
 }
+
+/// Why [`try_derive`] gave up.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct DerivationTooLarge {
+    /// The limit that was reached, [`DeriveOptions::max_work`].
+    pub max_work: u64,
+    /// The number of joints of the chain.
+    pub joints: usize,
+    /// Constant angles (twists, offsets) that are not multiples of 90 degrees.
+    pub oblique_angles: usize,
+}
+
+impl core::fmt::Display for DerivationTooLarge {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "the derivation of this {}-joint chain ({} constant angles not multiples of 90 \
+             degrees) exceeded its work limit of {} polynomial terms (about {} s and {:.1} GB), \
+             and was stopped",
+            self.joints,
+            self.oblique_angles,
+            self.max_work,
+            self.max_work / 80_000,
+            self.max_work as f64 * 1e-6
+        )
+    }
+}
+
+impl std::error::Error for DerivationTooLarge {}
 
 /// The symbols of a derivation.
 #[derive(Clone, Debug)]
@@ -137,11 +175,29 @@ struct Builder {
     params: Vec<(Var, Number)>,
     angles: BTreeMap<Var, f64>,
     fold: bool,
+    /// Constant angles that are not multiples of 90 degrees become `f64` constants at once
+    /// (the recursive formulation, folding): as symbols they would make every expansion a
+    /// polynomial in two more atoms per angle, for exact identities that the recursive
+    /// form, built of opaque temporaries, cannot use (an 8-joint chain with 30 degree
+    /// twists: 77 s and 1.9 GB with symbols, 7 s and 0.5 GB without).
+    numeric_angles: bool,
+    /// [`DeriveOptions::max_work`], and whether it was reached: from then on every
+    /// simplification returns zero, so that the rest of the derivation is instant and its
+    /// result is discarded.
+    max_work: u64,
+    exhausted: bool,
 }
 
 impl Builder {
     fn s(&mut self, id: Id) -> Id {
-        self.simp.simplify(&mut self.ar, id)
+        if self.exhausted {
+            return self.ar.int(0);
+        }
+        let r = self.simp.simplify(&mut self.ar, id);
+        if self.simp.work() > self.max_work {
+            self.exhausted = true;
+        }
+        r
     }
 
     fn num(&mut self, n: Number) -> Id {
@@ -153,7 +209,7 @@ impl Builder {
     /// by its value at the end, so that `cos^2 + sin^2` cancels exactly on the way.
     fn angle(&mut self, name: &str, angle: &Angle) -> (Id, Id) {
         let (c, s) = angle.cos_sin();
-        if c.is_exact() && s.is_exact() {
+        if (c.is_exact() && s.is_exact()) || self.numeric_angles {
             return (self.ar.num(c), self.ar.num(s));
         }
         let v = self.ar.symbol(name, VarKind::Parameter);
@@ -261,10 +317,37 @@ impl Builder {
     }
 }
 
-/// Derives the dynamics and tool kinematics of `chain`.
+/// Derives the dynamics and tool kinematics of `chain`, however long it takes (trusted
+/// chains: tests, benchmarks); [`try_derive`] bounds the work.
+pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
+    derive_within(chain, options, u64::MAX).0
+}
+
+/// [`derive`], stopped with an error once the simplifier's work exceeds
+/// [`DeriveOptions::max_work`]: time and memory stay bounded whatever the chain.
+pub fn try_derive(
+    chain: &Chain,
+    options: &DeriveOptions,
+) -> Result<Derivation, DerivationTooLarge> {
+    let (d, exhausted) = derive_within(chain, options, options.max_work);
+    if exhausted {
+        return Err(DerivationTooLarge {
+            max_work: options.max_work,
+            joints: chain.dof(),
+            oblique_angles: chain
+                .joints
+                .iter()
+                .flat_map(|j| [j.alpha, j.theta])
+                .filter(|a| !a.cos_sin().0.is_exact())
+                .count(),
+        });
+    }
+    Ok(d)
+}
+
 // Index loops over matrix entries read like the formulas they implement.
 #[allow(clippy::needless_range_loop)]
-pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
+fn derive_within(chain: &Chain, options: &DeriveOptions, max_work: u64) -> (Derivation, bool) {
     let n = chain.dof();
     let mut b = Builder {
         ar: Arena::new(),
@@ -273,6 +356,9 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
         params: Vec::new(),
         angles: BTreeMap::new(),
         fold: options.fold_angles,
+        numeric_angles: false,
+        max_work: u64::MAX,
+        exhausted: false,
     };
     let q: Vec<Var> = (1..=n)
         .map(|i| b.ar.symbol(&format!("q{i}"), VarKind::Position))
@@ -304,6 +390,8 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
             n <= 4 && inexact <= 1
         }
     };
+    b.numeric_angles = !lagrangian && options.fold_angles;
+    b.max_work = max_work;
 
     // ---- kinematics: world pose of every link frame, joint axes and origins
     let mut rot: M3 = [[one, zero, zero], [zero, one, zero], [zero, zero, one]];
@@ -622,7 +710,8 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
             b.params.push((v, Number::float(x).unwrap_or(Number::ZERO)));
         }
     }
-    Derivation {
+    let exhausted = b.exhausted;
+    let d = Derivation {
         symbols: Symbols {
             q,
             qd,
@@ -646,7 +735,8 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
         tool_force_torque,
         com_force_torque,
         link_frames: frames,
-    }
+    };
+    (d, exhausted)
 }
 
 /// Gravity as expressions: with symbolic parameters, a single nonzero component becomes
@@ -729,6 +819,9 @@ struct JointFrames {
 
 impl Builder {
     fn freeze(&mut self, id: Id) -> Id {
+        if self.exhausted {
+            return self.ar.int(0);
+        }
         self.simp.freeze(&mut self.ar, id)
     }
 

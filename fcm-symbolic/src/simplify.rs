@@ -35,6 +35,7 @@ pub struct Simplifier {
     built: HashMap<Id, Id>,
     poly_built: HashMap<Vec<(Monomial, Number)>, Id>,
     class: HashMap<Id, VarKind>,
+    work: u64,
 }
 
 impl Default for Simplifier {
@@ -57,7 +58,15 @@ impl Simplifier {
             built: HashMap::new(),
             poly_built: HashMap::new(),
             class: HashMap::new(),
+            work: 0,
         }
+    }
+
+    /// The work done so far: the number of polynomial terms of every subexpression form
+    /// computed (each is kept in the memo, so this also measures the memory it holds,
+    /// roughly 100 bytes a term). Deterministic, unlike time, so it can bound a derivation.
+    pub fn work(&self) -> u64 {
+        self.work
     }
 
     /// The simplified form of `id`: equal (as a function of its symbols) and canonical, so
@@ -106,6 +115,10 @@ impl Simplifier {
             return f.clone();
         }
         let f = self.compute_form(arena, id);
+        self.work += match &f {
+            Form::Poly(p) => p.len() as u64 + 1,
+            Form::Atom(_) => 1,
+        };
         self.forms.insert(id, f.clone());
         f
     }

@@ -5,7 +5,7 @@
 #![no_main]
 
 use arbitrary::Arbitrary;
-use fcm_symbolic::{derive, DeriveOptions};
+use fcm_symbolic::{try_derive, DeriveOptions};
 use libfuzzer_sys::fuzz_target;
 
 #[derive(Arbitrary, Debug)]
@@ -123,7 +123,9 @@ fuzz_target!(|input: Input| {
         }
     };
     let chain = &model.chain;
-    let d = derive(chain, &DeriveOptions::default());
+    let Ok(d) = try_derive(chain, &DeriveOptions::default()) else {
+        return;
+    };
     let code = fcm_codegen::generate::generate(
         &d,
         &fcm_codegen::compile::module_info(&model, "fuzz.toml"),
