@@ -299,6 +299,16 @@ pub fn degree(m: &Monomial) -> u32 {
     m.iter().map(|&(_, e)| e).sum()
 }
 
+/// `true` if atom `a`, written as one factor of a monomial (and possibly raised to a
+/// power), must be parenthesised: a sum, a product, or a negative constant.
+pub fn needs_parentheses(arena: &Arena, a: Id) -> bool {
+    match arena.node(a) {
+        Node::Sum(..) | Node::Product(..) => true,
+        Node::Num(n) => n.is_negative(),
+        Node::Var(_) | Node::Sin(_) | Node::Cos(_) | Node::Sqrt(_) => false,
+    }
+}
+
 /// Writes a polynomial in expanded form, terms in canonical order: `0.5*x^2 - y + 3`;
 /// `sin(qK)`, `cos(qK)` are written `sK`, `cK`.
 pub fn format_poly(arena: &Arena, p: &Poly) -> String {
@@ -330,8 +340,12 @@ pub fn format_poly(arena: &Arena, p: &Poly) -> String {
             if j > 0 {
                 out.push('*');
             }
-            let atom = arena.display_short(a).to_string();
-            let _ = write!(out, "{atom}");
+            let atom = arena.display_short(a);
+            if needs_parentheses(arena, a) {
+                let _ = write!(out, "({atom})");
+            } else {
+                let _ = write!(out, "{atom}");
+            }
             if e != 1 {
                 let _ = write!(out, "^{e}");
             }
@@ -375,6 +389,44 @@ mod tests {
         let l = simp.simplify(&mut a, lhs);
         let r = simp.simplify(&mut a, rhs);
         assert_eq!(l, r);
+    }
+
+    #[test]
+    fn printed_polynomials_parse_back_to_their_value() {
+        // A monomial whose atom is a sum (an opaque temporary): `2*y*(x + 1)^2` must not
+        // print as `2*y*x + 1^2`.
+        let mut a = Arena::new();
+        let x = a.named("x", VarKind::Position);
+        let y = a.named("y", VarKind::Rate);
+        let one = a.int(1);
+        let s = a.add(x, one);
+        a.mark_opaque(s);
+        let p = a.product(&[x, y]);
+        a.mark_opaque(p);
+        let mut poly = Poly::atom(s).pow(2, 64, &mut |_| None).unwrap();
+        poly = poly.mul(&Poly::atom(y), 64, &mut |_| None).unwrap();
+        poly.add_scaled(
+            &Poly::atom(p).pow(3, 64, &mut |_| None).unwrap(),
+            Number::int(2),
+        );
+        poly.add_scaled(&Poly::constant(Number::ratio(-3, 4)), Number::ONE);
+        let text = format_poly(&a, &poly);
+        assert!(
+            text.contains("(x + 1)^2") && text.contains("(x*y)^3"),
+            "{text}"
+        );
+        let mut b = Arena::new();
+        let e = crate::parse::parse(&mut b, &text, &|_| VarKind::Position).unwrap();
+        let value = |arena: &Arena, v: crate::expr::Var| match arena.symbol_name(v) {
+            "x" => 0.7,
+            _ => -1.3,
+        };
+        let want = {
+            let (x, y) = (0.7f64, -1.3f64);
+            y * (x + 1.0).powi(2) + 2.0 * (x * y).powi(3) - 0.75
+        };
+        let got = b.eval(&[e], &|v| value(&b, v))[0];
+        assert!((got - want).abs() < 1e-12, "{got} vs {want}");
     }
 
     #[test]
