@@ -174,11 +174,16 @@ impl Emitter<'_> {
         }
     }
 
-    /// The expression of `v`, with its precedence.
+    /// The expression of `v` (its name, if bound), with its precedence.
     fn expr(&self, v: Value) -> (TokenStream, Prec) {
         if let Some(name) = self.names.get(&v) {
             return (name.clone(), Prec::Atom);
         }
+        self.body(v)
+    }
+
+    /// The expression defining `v`, with its precedence.
+    fn body(&self, v: Value) -> (TokenStream, Prec) {
         match self.program.op(v) {
             Op::Const(n) => (Self::literal(*n), Prec::Atom),
             Op::Input(x) => {
@@ -235,42 +240,102 @@ impl Emitter<'_> {
     }
 }
 
-/// Emits one function of `arena`'s expressions.
-pub fn emit_function(arena: &Arena, f: &Function) -> Emitted {
-    let mut lowering = Lowering::new(arena);
-    for &id in &f.outputs {
-        lowering.output(id);
-    }
-    let program = lowering.finish();
-    let schedule = program.schedule();
-    let uses = program.use_counts(&schedule);
+/// How a value of a scheduled program is bound to a name, in binding order.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Binding {
+    /// `let (sin, cos) = arg.sin_cos();`: both of one argument, named `sK`, `cK`.
+    SinCos {
+        /// The common argument.
+        arg: Value,
+        /// The sine.
+        sin: Value,
+        /// The cosine.
+        cos: Value,
+    },
+    /// `let name = value;`: a shared value (or a lone sine or cosine).
+    Let(Value),
+}
 
-    // sin/cos pairs of the same argument become one sin_cos call
-    let mut sin_of: HashMap<Value, Value> = HashMap::new();
-    let mut cos_of: HashMap<Value, Value> = HashMap::new();
-    for &v in &schedule {
-        match program.op(v) {
-            Op::Sin(a) => {
-                sin_of.insert(*a, v);
+/// The canonical names of a program's shared values: what the emitted code binds with
+/// `let`, and what the printed equations define once ([`crate::print`]).
+///
+/// Values are visited in [`Program::schedule`] order. A sine or cosine of joint angle `qK`
+/// is `sK` or `cK`; of another argument `s_N`, `c_N`; any other value used at least twice is
+/// `tN`. `N` counts up from 0 in the order the names are first needed, so the names depend
+/// only on the outputs, not on how the DAG was built.
+#[derive(Clone, Debug, Default)]
+pub struct Naming {
+    /// The bindings, in the order they are made.
+    pub bindings: Vec<Binding>,
+    /// The name of every bound value.
+    pub names: HashMap<Value, String>,
+}
+
+impl Naming {
+    /// Names the shared values of `program`, scheduled as `schedule`.
+    pub fn new(arena: &Arena, program: &Program, schedule: &[Value]) -> Naming {
+        let uses = program.use_counts(schedule);
+        // sin/cos pairs of the same argument become one sin_cos call
+        let mut sin_of: HashMap<Value, Value> = HashMap::new();
+        let mut cos_of: HashMap<Value, Value> = HashMap::new();
+        for &v in schedule {
+            match program.op(v) {
+                Op::Sin(a) => {
+                    sin_of.insert(*a, v);
+                }
+                Op::Cos(a) => {
+                    cos_of.insert(*a, v);
+                }
+                _ => {}
             }
-            Op::Cos(a) => {
-                cos_of.insert(*a, v);
-            }
-            _ => {}
         }
+        let mut naming = Naming::default();
+        let mut temp = 0usize;
+        for &v in schedule {
+            if naming.names.contains_key(&v) {
+                continue;
+            }
+            match program.op(v) {
+                Op::Const(_) | Op::Input(_) => {}
+                op @ (Op::Sin(a) | Op::Cos(a)) => {
+                    let a = *a;
+                    let suffix = match program.op(a) {
+                        Op::Input(x) => arena.symbol_name(*x).trim_start_matches('q').to_string(),
+                        _ => {
+                            temp += 1;
+                            format!("_{}", temp - 1)
+                        }
+                    };
+                    match (sin_of.get(&a), cos_of.get(&a)) {
+                        (Some(&sin), Some(&cos)) => {
+                            naming.names.insert(sin, format!("s{suffix}"));
+                            naming.names.insert(cos, format!("c{suffix}"));
+                            naming.bindings.push(Binding::SinCos { arg: a, sin, cos });
+                        }
+                        _ => {
+                            let letter = if matches!(op, Op::Sin(_)) { 's' } else { 'c' };
+                            naming.names.insert(v, format!("{letter}{suffix}"));
+                            naming.bindings.push(Binding::Let(v));
+                        }
+                    }
+                }
+                _ if uses[v.index()] >= 2 => {
+                    naming.names.insert(v, format!("t{temp}"));
+                    temp += 1;
+                    naming.bindings.push(Binding::Let(v));
+                }
+                _ => {}
+            }
+        }
+        naming
     }
+}
 
+/// The operation counts of the values in `schedule`.
+pub fn count_operations(program: &Program, schedule: &[Value]) -> OpCounts {
     let mut counts = OpCounts::default();
-    let mut emitter = Emitter {
-        arena,
-        program: &program,
-        names: HashMap::new(),
-    };
-    let mut statements: Vec<TokenStream> = Vec::new();
-    let mut temp = 0usize;
-    for &v in &schedule {
-        let op = program.op(v);
-        match op {
+    for &v in schedule {
+        match program.op(v) {
             Op::Add(..) | Op::Sub(..) => counts.add += 1,
             Op::Mul(..) => counts.mul += 1,
             Op::Div(..) => counts.div += 1,
@@ -280,49 +345,60 @@ pub fn emit_function(arena: &Arena, f: &Function) -> Emitted {
             Op::Sqrt(..) => counts.sqrt += 1,
             Op::Const(_) | Op::Input(_) | Op::Product(_) => {}
         }
-        if emitter.names.contains_key(&v) {
-            continue;
-        }
-        match op {
-            Op::Const(_) | Op::Input(_) => continue,
-            Op::Sin(a) | Op::Cos(a) => {
-                let a = *a;
-                let suffix = match program.op(a) {
-                    Op::Input(x) => arena.symbol_name(*x).trim_start_matches('q').to_string(),
-                    _ => {
-                        temp += 1;
-                        format!("_{}", temp - 1)
+    }
+    counts
+}
+
+/// Lowers `outputs` into one program (common subexpressions shared among all of them).
+pub fn lower_outputs(arena: &Arena, outputs: &[Id]) -> Program {
+    let mut lowering = Lowering::new(arena);
+    for &id in outputs {
+        lowering.output(id);
+    }
+    lowering.finish()
+}
+
+/// Emits one function of `arena`'s expressions.
+pub fn emit_function(arena: &Arena, f: &Function) -> Emitted {
+    let program = lower_outputs(arena, &f.outputs);
+    let schedule = program.schedule();
+    let naming = Naming::new(arena, &program, &schedule);
+    let counts = count_operations(&program, &schedule);
+    let emitter = Emitter {
+        arena,
+        program: &program,
+        names: naming
+            .names
+            .iter()
+            .map(|(&v, name)| {
+                let id = format_ident!("{name}");
+                (v, quote!(#id))
+            })
+            .collect(),
+    };
+    let mut statements: Vec<TokenStream> = Vec::new();
+    for binding in &naming.bindings {
+        match *binding {
+            Binding::SinCos { arg, sin, cos } => {
+                let (sn, cn) = (&emitter.names[&sin], &emitter.names[&cos]);
+                let arg = emitter.operand(arg, Prec::Atom);
+                statements.push(quote!(let (#sn, #cn) = #arg.sin_cos();));
+            }
+            Binding::Let(v) => {
+                let name = &emitter.names[&v];
+                let e = match program.op(v) {
+                    Op::Sin(a) => {
+                        let a = emitter.operand(*a, Prec::Atom);
+                        quote!(#a.sin())
                     }
+                    Op::Cos(a) => {
+                        let a = emitter.operand(*a, Prec::Atom);
+                        quote!(#a.cos())
+                    }
+                    _ => emitter.body(v).0,
                 };
-                let arg = emitter.operand(a, Prec::Atom);
-                match (sin_of.get(&a), cos_of.get(&a)) {
-                    (Some(&s), Some(&c)) => {
-                        let (sn, cn) = (format_ident!("s{suffix}"), format_ident!("c{suffix}"));
-                        statements.push(quote!(let (#sn, #cn) = #arg.sin_cos();));
-                        emitter.names.insert(s, quote!(#sn));
-                        emitter.names.insert(c, quote!(#cn));
-                    }
-                    _ => {
-                        let is_sin = matches!(op, Op::Sin(_));
-                        let name = format_ident!("{}{suffix}", if is_sin { "s" } else { "c" });
-                        let call = if is_sin {
-                            quote!(#arg.sin())
-                        } else {
-                            quote!(#arg.cos())
-                        };
-                        statements.push(quote!(let #name = #call;));
-                        emitter.names.insert(v, quote!(#name));
-                    }
-                }
-            }
-            _ if uses[v.index()] >= 2 => {
-                let (e, _) = emitter.expr(v);
-                let name = format_ident!("t{temp}");
-                temp += 1;
                 statements.push(quote!(let #name = #e;));
-                emitter.names.insert(v, quote!(#name));
             }
-            _ => {}
         }
     }
 

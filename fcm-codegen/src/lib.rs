@@ -30,6 +30,7 @@ pub mod emit;
 pub mod generate;
 pub mod lower;
 pub mod model;
+pub mod print;
 pub mod units;
 
 pub use compile::{generate_model, generate_model_with, write_if_changed, Compiled, Config, Error};
