@@ -38,6 +38,9 @@ pub enum Command {
         /// Keep the model's parameters as symbols (m2, a1, Ixx2, g, ...) instead of numbers.
         #[arg(long)]
         symbolic: bool,
+        /// How M and tau are formed (as for `fcm emit`).
+        #[arg(long, value_enum, default_value_t = MethodArg::Auto)]
+        method: MethodArg,
     },
     /// Print (or write) the generated Rust.
     Emit {
@@ -138,6 +141,7 @@ pub fn run(cli: Cli) -> Result<String, Failure> {
             model,
             format,
             symbolic,
+            method,
         } => {
             let m = load(&model)?;
             let options = DeriveOptions {
@@ -146,18 +150,20 @@ pub fn run(cli: Cli) -> Result<String, Failure> {
                 } else {
                     Parameters::Numeric
                 },
+                method: method.method(),
                 ..DeriveOptions::default()
             };
             let d = derive(&m.chain, &options);
             let name = file_label(&model);
+            let title = format!(
+                "fcm {}: equations of model \"{}\" ({name}), {} joints",
+                env!("CARGO_PKG_VERSION"),
+                m.chain.name,
+                d.dof
+            );
             Ok(match format {
                 Format::Text => {
-                    let mut header = format!(
-                        "fcm {}: equations of model \"{}\" ({name}), {} joints",
-                        env!("CARGO_PKG_VERSION"),
-                        m.chain.name,
-                        d.dof
-                    );
+                    let mut header = title;
                     if symbolic {
                         let params: Vec<String> = d
                             .symbols
@@ -170,7 +176,7 @@ pub fn run(cli: Cli) -> Result<String, Failure> {
                     }
                     equations::text(&d, &header)
                 }
-                Format::Latex => equations::latex(&d),
+                Format::Latex => equations::latex(&d, &title),
                 Format::Json => {
                     let mut s = serde_json::to_string_pretty(&equations::json(&d, &m.chain.name))
                         .map_err(|e| Failure(e.to_string()))?;

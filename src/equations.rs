@@ -1,21 +1,49 @@
 //! Renders derived equations as text, LaTeX or JSON, one entry per matrix element.
+//!
+//! Each group of equations (M, C, G, tau, the tool kinematics) is printed as the generated
+//! function with the same outputs computes it ([`fcm_codegen::print`]): the entries in terms
+//! of intermediate quantities `tN` (and `s_N`, `c_N` for sines and cosines of other
+//! arguments than joint angles), each defined once in the group's `where` list, with the
+//! names the generated function gives them. Names are local to their group.
+//!
+//! A group is printed fully expanded instead (`0.066*c2^2 + 0.11*c2 + 0.19`), with no
+//! intermediate quantities, when every entry is a polynomial of at most
+//! [`MAX_EXPANDED_TERMS`] terms in the joint variables, their sines and cosines and the
+//! parameters, and the expanded group is at most [`EXPANSION_FACTOR`] times as long as the
+//! compact one (or at most [`SMALL_GROUP`] bytes). Short chains (the cannon) read as closed
+//! forms; long ones stay within a small factor of the generated code's size.
 
 use std::fmt::Write as _;
 
-use fcm_symbolic::simplify::format_poly;
-use fcm_symbolic::{Arena, Derivation, Id, Node, Poly, Simplifier};
-use serde_json::{json, Value};
+use fcm_codegen::print::{print_outputs, Factor, Math, Term};
+use fcm_symbolic::simplify::{format_poly, needs_parentheses};
+use fcm_symbolic::{Arena, Derivation, Id, Node, Number, Poly, Simplifier};
+use serde_json::{json, Map, Value};
 
 /// Output format of `fcm derive`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Format {
-    /// One `name = expression` line per element.
+    /// One `name = expression` line per element, then the group's intermediate quantities.
     Text,
-    /// An `align*` environment.
+    /// A LaTeX document: M, C, G, ... as matrices, intermediate quantities aligned.
     Latex,
     /// A JSON object of expression strings.
     Json,
 }
+
+/// The most terms an entry may have to be printed expanded.
+pub const MAX_EXPANDED_TERMS: usize = 64;
+
+/// A group is printed expanded only if that is at most this factor longer than compact
+/// (or at most [`SMALL_GROUP`] bytes long).
+pub const EXPANSION_FACTOR: usize = 2;
+
+/// A group this short (bytes) is printed expanded whenever it can be: a few lines, shorter
+/// than the generated function.
+pub const SMALL_GROUP: usize = 1024;
+
+/// Groups whose compact text is longer than this (bytes) are not tried expanded.
+const MAX_EXPANDED_GROUP: usize = 1 << 16;
 
 /// One named scalar equation, e.g. `M[1,2]`.
 #[derive(Clone, Debug)]
@@ -26,93 +54,305 @@ pub struct Entry {
     pub id: Id,
 }
 
+/// A group of equations: one matrix or vector, printed as one program.
+#[derive(Clone, Debug)]
+pub struct Group {
+    /// What it is, e.g. `inertia matrix M(q)`.
+    pub title: &'static str,
+    /// Its key in the JSON output, e.g. `M`.
+    pub key: &'static str,
+    /// The generated function with the same outputs (and so the same intermediate names).
+    pub function: &'static str,
+    /// `(rows, columns)`; a vector is one column.
+    pub shape: (usize, usize),
+    /// The entries, row-major.
+    pub entries: Vec<Entry>,
+}
+
 /// The groups of equations `fcm derive` prints, in order.
-pub fn entries(d: &Derivation) -> Vec<(&'static str, Vec<Entry>)> {
-    let n = d.dof;
-    let matrix = |prefix: &str, m: &[Vec<Id>]| -> Vec<Entry> {
-        let mut out = Vec::new();
+pub fn groups(d: &Derivation) -> Vec<Group> {
+    let matrix = |title, key, function, prefix: &str, m: &[Vec<Id>]| {
+        let mut entries = Vec::new();
         for (i, row) in m.iter().enumerate() {
             for (j, &id) in row.iter().enumerate() {
-                out.push(Entry {
+                entries.push(Entry {
                     name: format!("{prefix}[{},{}]", i + 1, j + 1),
                     id,
                 });
             }
         }
-        out
+        Group {
+            title,
+            key,
+            function,
+            shape: (m.len(), m.first().map_or(0, Vec::len)),
+            entries,
+        }
     };
-    let vector = |prefix: &str, v: &[Id]| -> Vec<Entry> {
-        v.iter()
+    let vector = |title, key, function, prefix: &str, v: &[Id]| Group {
+        title,
+        key,
+        function,
+        shape: (v.len(), 1),
+        entries: v
+            .iter()
             .enumerate()
             .map(|(i, &id)| Entry {
                 name: format!("{prefix}[{}]", i + 1),
                 id,
             })
-            .collect()
+            .collect(),
     };
-    let _ = n;
     vec![
-        ("inertia matrix M(q)", matrix("M", &d.mass_matrix)),
-        (
+        matrix(
+            "inertia matrix M(q)",
+            "M",
+            "mass_matrix",
+            "M",
+            &d.mass_matrix,
+        ),
+        matrix(
             "Coriolis matrix C(q, qd) (Christoffel)",
-            matrix("C", &d.coriolis_matrix),
+            "C",
+            "coriolis_matrix",
+            "C",
+            &d.coriolis_matrix,
         ),
-        ("gravity G(q) = dP/dq", vector("G", &d.gravity)),
-        (
+        vector("gravity G(q) = dP/dq", "G", "gravity", "G", &d.gravity),
+        vector(
             "inverse dynamics tau = M qdd + C qd + G",
-            vector("tau", &d.inverse_dynamics),
+            "tau",
+            "inverse_dynamics",
+            "tau",
+            &d.inverse_dynamics,
         ),
-        ("tool position (base frame)", vector("p", &d.tool_position)),
-        ("tool axis (base frame)", vector("z", &d.tool_axis)),
-        ("tool Jacobian J(q)", matrix("J", &d.tool_jacobian)),
-        (
+        vector(
+            "tool position (base frame)",
+            "tool_position",
+            "tool_position",
+            "p",
+            &d.tool_position,
+        ),
+        vector(
+            "tool axis (base frame)",
+            "tool_axis",
+            "tool_axis",
+            "z",
+            &d.tool_axis,
+        ),
+        matrix(
+            "tool Jacobian J(q)",
+            "tool_jacobian",
+            "tool_jacobian",
+            "J",
+            &d.tool_jacobian,
+        ),
+        vector(
             "torque of a tool force J^T f",
-            vector("JTf", &d.tool_force_torque),
+            "tool_force_torque",
+            "tool_force_torque",
+            "JTf",
+            &d.tool_force_torque,
         ),
     ]
 }
 
-/// The expanded polynomial of an expression, if small enough to print expanded.
-fn expanded(arena: &mut Arena, simp: &mut Simplifier, id: Id) -> Option<Poly> {
-    simp.polynomial(arena, id).filter(|p| p.len() <= 64)
+/// How one entry is printed.
+#[derive(Clone, Debug)]
+pub enum Body {
+    /// A sum of monomials (over the arena of [`Rendered::arena`]).
+    Expanded(Poly),
+    /// An expression over the group's intermediate quantities.
+    Compact(Math),
 }
 
-/// Text: a comment header, then `name = expression` per element.
-pub fn text(d: &Derivation, header: &str) -> String {
+/// A group, ready to be written in any format.
+#[derive(Clone, Debug)]
+pub struct RenderedGroup {
+    /// The group.
+    pub group: Group,
+    /// Its intermediate quantities, operands first (empty when expanded).
+    pub definitions: Vec<(String, Math)>,
+    /// One body per entry.
+    pub bodies: Vec<Body>,
+}
+
+/// All groups of a derivation, ready to be written.
+#[derive(Clone, Debug)]
+pub struct Rendered {
+    /// The arena the expanded bodies' atoms live in.
+    pub arena: Arena,
+    /// The groups, in [`groups`] order.
+    pub groups: Vec<RenderedGroup>,
+}
+
+/// Chooses the form of every group (see the module docs).
+pub fn render(d: &Derivation) -> Rendered {
     let mut arena = d.arena.clone();
     let mut simp = Simplifier::new();
+    let mut out = Vec::new();
+    for group in groups(d) {
+        let ids: Vec<Id> = group.entries.iter().map(|e| e.id).collect();
+        let printed = print_outputs(&d.arena, &ids);
+        let compact_len: usize = printed
+            .definitions
+            .iter()
+            .map(|(n, m)| n.len() + m.to_string().len())
+            .chain(printed.outputs.iter().map(|m| m.to_string().len()))
+            .sum();
+        let expanded = (compact_len <= MAX_EXPANDED_GROUP)
+            .then(|| expand(&mut arena, &mut simp, &ids))
+            .flatten()
+            .filter(|polys| {
+                let len: usize = polys.iter().map(|p| format_poly(&arena, p).len()).sum();
+                len <= (EXPANSION_FACTOR * compact_len).max(SMALL_GROUP)
+            });
+        out.push(match expanded {
+            Some(polys) => RenderedGroup {
+                group,
+                definitions: Vec::new(),
+                bodies: polys.into_iter().map(Body::Expanded).collect(),
+            },
+            None => RenderedGroup {
+                group,
+                definitions: printed.definitions,
+                bodies: printed.outputs.into_iter().map(Body::Compact).collect(),
+            },
+        });
+    }
+    Rendered { arena, groups: out }
+}
+
+/// The expanded polynomials of `ids`, if each has at most [`MAX_EXPANDED_TERMS`] terms
+/// over plain atoms only: symbols and sines and cosines of symbols.
+fn expand(arena: &mut Arena, simp: &mut Simplifier, ids: &[Id]) -> Option<Vec<Poly>> {
+    // Frozen temporaries of the recursive formulation are opaque: never expanded.
+    if ids.iter().any(|&id| has_opaque(arena, id)) {
+        return None;
+    }
+    let plain = |arena: &Arena, a: Id| match arena.node(a) {
+        Node::Var(_) => true,
+        Node::Sin(x) | Node::Cos(x) => matches!(arena.node(*x), Node::Var(_)),
+        _ => false,
+    };
+    ids.iter()
+        .map(|&id| {
+            simp.polynomial(arena, id).filter(|p| {
+                p.len() <= MAX_EXPANDED_TERMS
+                    && p.terms()
+                        .all(|(m, _)| m.iter().all(|&(a, _)| plain(arena, a)))
+            })
+        })
+        .collect()
+}
+
+fn has_opaque(arena: &Arena, id: Id) -> bool {
+    let mut seen = std::collections::HashSet::new();
+    let mut stack = vec![id];
+    while let Some(x) = stack.pop() {
+        if !seen.insert(x) {
+            continue;
+        }
+        if arena.is_opaque(x) {
+            return true;
+        }
+        stack.extend(arena.node(x).children());
+    }
+    false
+}
+
+/// The notation line every format states.
+pub const NOTATION: &str = "sK = sin(qK), cK = cos(qK); SI units";
+
+/// Text: a comment header, then per group `name = expression` per element and the group's
+/// intermediate quantities, each `  name = expression` once, after `where`.
+pub fn text(d: &Derivation, header: &str) -> String {
+    let r = render(d);
     let mut out = String::new();
     for line in header.lines() {
         let _ = writeln!(out, "# {line}");
     }
-    let _ = writeln!(out, "# sK = sin(qK), cK = cos(qK); SI units");
-    for (title, group) in entries(d) {
-        let _ = writeln!(out, "\n# {title}");
-        let mut rest: Vec<Entry> = Vec::new();
-        for e in group {
-            match expanded(&mut arena, &mut simp, e.id) {
-                Some(p) => {
-                    let _ = writeln!(out, "{} = {}", e.name, format_poly(&arena, &p));
-                }
-                None => rest.push(e),
-            }
+    let _ = writeln!(out, "# {NOTATION}");
+    let _ = writeln!(
+        out,
+        "# tN, s_N, c_N: a group's intermediate quantities, named as in its generated function"
+    );
+    for g in &r.groups {
+        let _ = writeln!(out, "\n# {} [{}]", g.group.title, g.group.function);
+        for (e, body) in g.group.entries.iter().zip(&g.bodies) {
+            let _ = writeln!(out, "{} = {}", e.name, body_text(&r.arena, body));
         }
-        // entries too large to expand: shared subexpressions named once per group
-        if !rest.is_empty() {
-            let ids: Vec<Id> = rest.iter().map(|e| e.id).collect();
-            let (defs, bodies) = arena.format_shared(&ids);
-            for (name, body) in defs {
-                let _ = writeln!(out, "  {name} = {body}");
-            }
-            for (e, body) in rest.iter().zip(bodies) {
-                let _ = writeln!(out, "{} = {}", e.name, body);
+        if !g.definitions.is_empty() {
+            let _ = writeln!(out, "where");
+            for (name, m) in &g.definitions {
+                let _ = writeln!(out, "  {name} = {m}");
             }
         }
     }
     out
 }
 
+fn body_text(arena: &Arena, body: &Body) -> String {
+    match body {
+        Body::Expanded(p) => format_poly(arena, p),
+        Body::Compact(m) => m.to_string(),
+    }
+}
+
+/// JSON: `{"M": [["..", ..], ..], "C": .., "G": [..], ..., "where": {"M": [["t0", ".."],
+/// ..], ..}}` of expression strings (the text format's), vectors as arrays, matrices as
+/// arrays of rows; `where` lists each group's intermediate quantities in order.
+pub fn json(d: &Derivation, model: &str) -> Value {
+    let r = render(d);
+    let mut obj = Map::new();
+    obj.insert("model".into(), json!(model));
+    obj.insert("dof".into(), json!(d.dof));
+    obj.insert("notation".into(), json!(NOTATION));
+    let mut defs = Map::new();
+    for g in &r.groups {
+        let strings: Vec<Value> = g
+            .bodies
+            .iter()
+            .map(|b| Value::String(body_text(&r.arena, b)))
+            .collect();
+        let (rows, cols) = g.group.shape;
+        let value = if cols == 1 {
+            Value::Array(strings)
+        } else {
+            Value::Array(
+                strings
+                    .chunks(cols.max(1))
+                    .take(rows)
+                    .map(|row| Value::Array(row.to_vec()))
+                    .collect(),
+            )
+        };
+        obj.insert(g.group.key.into(), value);
+        defs.insert(
+            g.group.key.into(),
+            Value::Array(
+                g.definitions
+                    .iter()
+                    .map(|(n, m)| json!([n, m.to_string()]))
+                    .collect(),
+            ),
+        );
+    }
+    obj.insert("where".into(), Value::Object(defs));
+    Value::Object(obj)
+}
+
+// ---------------------------------------------------------------- LaTeX
+
+/// Entries whose LaTeX is longer than this are named in the matrix and given below it.
+const MAX_MATRIX_ENTRY: usize = 48;
+
+/// The LaTeX of a symbol or quantity name: `qd2` is `\dot{q}_{2}`, `Ixx2` is `I_{xx,2}`,
+/// `t17` is `t_{17}`, `s_3` is `\tilde{s}_{3}`.
 fn latex_symbol(name: &str) -> String {
+    if let Some((base, index)) = name.split_once('_') {
+        return format!("\\tilde{{{base}}}_{{{index}}}");
+    }
     let split = name
         .find(|c: char| c.is_ascii_digit())
         .unwrap_or(name.len());
@@ -121,6 +361,7 @@ fn latex_symbol(name: &str) -> String {
         "q" => "q".to_string(),
         "qd" => "\\dot{q}".to_string(),
         "qdd" => "\\ddot{q}".to_string(),
+        "alpha" | "theta" => format!("\\{base}"),
         "fx" | "fy" | "fz" => return format!("f_{}", &name[1..]),
         b if b.starts_with('I') && b.len() == 3 => {
             return format!("I_{{{},{index}}}", &b[1..]);
@@ -137,34 +378,124 @@ fn latex_symbol(name: &str) -> String {
     }
 }
 
+fn latex_number(n: &Number) -> String {
+    let s = n.abs().to_string();
+    let mag = if let Some((a, b)) = s.split_once('/') {
+        format!("\\frac{{{a}}}{{{b}}}")
+    } else if let Some((m, e)) = s.split_once('e') {
+        format!("{m} \\times 10^{{{e}}}")
+    } else {
+        s
+    };
+    if n.is_negative() {
+        format!("-{mag}")
+    } else {
+        mag
+    }
+}
+
+fn paren(s: String) -> String {
+    format!("\\left({s}\\right)")
+}
+
+fn latex_factor(f: &Factor<'_>, e: u32) -> String {
+    let base = match f {
+        Factor::Name(s) => latex_symbol(s),
+        Factor::Call("sqrt", a) => format!("\\sqrt{{{}}}", latex_math(a)),
+        Factor::Call(name, a) => format!("\\{name}{}", paren(latex_math(a))),
+        Factor::Group(a) => paren(latex_math(a)),
+    };
+    if e == 1 {
+        base
+    } else {
+        format!("{{{base}}}^{{{e}}}")
+    }
+}
+
+/// Juxtaposes factors: a thin space between them, a dot before a number.
+fn latex_product(parts: Vec<String>) -> String {
+    let mut out = String::new();
+    for p in parts {
+        if !out.is_empty() {
+            out.push_str(if p.starts_with(|c: char| c.is_ascii_digit()) {
+                " \\cdot "
+            } else {
+                "\\,"
+            });
+        }
+        out.push_str(&p);
+    }
+    if out.is_empty() {
+        out.push('1');
+    }
+    out
+}
+
+fn latex_term(t: &Term<'_>) -> String {
+    let numerator: Vec<String> = t
+        .numbers
+        .iter()
+        .map(latex_number)
+        .chain(t.factors.iter().map(|(f, e)| latex_factor(f, *e)))
+        .collect();
+    let numerator = latex_product(numerator);
+    if t.denominator.is_empty() {
+        numerator
+    } else {
+        let den = t
+            .denominator
+            .iter()
+            .map(|(f, e)| latex_factor(f, *e))
+            .collect();
+        format!("\\frac{{{numerator}}}{{{}}}", latex_product(den))
+    }
+}
+
+/// LaTeX of a printed expression: its [`Math::terms`].
+pub fn latex_math(m: &Math) -> String {
+    let mut out = String::new();
+    for (i, t) in m.terms().iter().enumerate() {
+        out.push_str(match (i, t.negative) {
+            (0, true) => "-",
+            (0, false) => "",
+            (_, true) => " - ",
+            (_, false) => " + ",
+        });
+        out.push_str(&latex_term(t));
+    }
+    out
+}
+
 fn latex_atom(arena: &Arena, id: Id) -> String {
     match arena.node(id) {
         Node::Var(v) => latex_symbol(arena.symbol_name(*v)),
         Node::Sin(x) | Node::Cos(x) => {
-            let letter = if matches!(arena.node(id), Node::Sin(_)) {
-                "s"
+            let (letter, f) = if matches!(arena.node(id), Node::Sin(_)) {
+                ("s", "sin")
             } else {
-                "c"
+                ("c", "cos")
             };
             match arena.node(*x) {
-                Node::Var(v) => {
+                Node::Var(v) if arena.symbol_name(*v).starts_with('q') => {
                     let name = arena.symbol_name(*v);
                     format!("{letter}_{{{}}}", name.trim_start_matches('q'))
                 }
-                _ => format!(
-                    "\\{}\\left({}\\right)",
-                    if letter == "s" { "sin" } else { "cos" },
-                    latex_expr(arena, *x)
-                ),
+                _ => format!("\\{f}{}", paren(latex_plain(arena, *x))),
             }
         }
-        _ => format!("\\left({}\\right)", latex_expr(arena, id)),
+        _ => latex_plain(arena, id),
     }
 }
 
-fn latex_expr(arena: &Arena, id: Id) -> String {
-    // Non-polynomial leftovers are rare in printed equations; fall back to plain text.
-    arena.display_short(id).to_string().replace('*', " ")
+/// Atoms of expanded polynomials are symbols and trigonometric functions of symbols; this
+/// renders anything else too, as parenthesised text.
+fn latex_plain(arena: &Arena, id: Id) -> String {
+    let s = arena.display_short(id).to_string().replace('*', " ");
+    if needs_parentheses(arena, id) {
+        paren(s)
+    } else {
+        s
+    }
 }
 
 fn latex_poly(arena: &Arena, p: &Poly) -> String {
@@ -175,18 +506,17 @@ fn latex_poly(arena: &Arena, p: &Poly) -> String {
     terms.sort_by_key(|(m, _)| std::cmp::Reverse(fcm_symbolic::simplify::degree(m)));
     let mut out = String::new();
     for (i, (m, c)) in terms.into_iter().enumerate() {
-        let neg = c.is_negative();
-        let mag = c.abs();
-        out.push_str(match (i, neg) {
+        out.push_str(match (i, c.is_negative()) {
             (0, true) => "-",
             (0, false) => "",
             (_, true) => " - ",
             (_, false) => " + ",
         });
+        let mag = c.abs();
         if m.is_empty() || !mag.is_one() {
-            let _ = write!(out, "{mag}");
+            out.push_str(&latex_number(&mag));
             if !m.is_empty() {
-                out.push(' ');
+                out.push_str("\\,");
             }
         }
         let atoms: Vec<String> = m
@@ -200,72 +530,120 @@ fn latex_poly(arena: &Arena, p: &Poly) -> String {
                 }
             })
             .collect();
-        out.push_str(&atoms.join(" "));
+        out.push_str(&atoms.join("\\,"));
     }
     out
 }
 
-/// LaTeX: an `align*` environment.
-pub fn latex(d: &Derivation) -> String {
-    let mut arena = d.arena.clone();
-    let mut simp = Simplifier::new();
-    let mut out = String::from("\\begin{align*}\n");
-    for (_, group) in entries(d) {
-        for e in group {
-            let body = match expanded(&mut arena, &mut simp, e.id) {
-                Some(p) => latex_poly(&arena, &p),
-                None => latex_expr(&arena, e.id),
-            };
-            let name = e.name.replace('[', "_{").replace(']', "}");
-            let _ = writeln!(out, "{name} &= {body} \\\\");
+fn latex_body(arena: &Arena, body: &Body) -> String {
+    match body {
+        Body::Expanded(p) => latex_poly(arena, p),
+        Body::Compact(m) => latex_math(m),
+    }
+}
+
+/// Escapes text for LaTeX's text mode.
+fn latex_text(s: &str) -> String {
+    let mut out = String::new();
+    for c in s.chars() {
+        match c {
+            '\\' => out.push_str("\\textbackslash{}"),
+            '&' | '%' | '$' | '#' | '_' | '{' | '}' => {
+                out.push('\\');
+                out.push(c);
+            }
+            '~' => out.push_str("\\textasciitilde{}"),
+            '^' => out.push_str("\\textasciicircum{}"),
+            c => out.push(c),
         }
     }
-    out.push_str("\\end{align*}\n");
     out
 }
 
-/// JSON: `{"M": [["..", ..], ..], "C": .., "G": [..], ...}` of expression strings.
-pub fn json(d: &Derivation, model: &str) -> Value {
-    let mut arena = d.arena.clone();
-    let mut simp = Simplifier::new();
-    let mut render = |id: Id| -> Value {
-        let s = match expanded(&mut arena, &mut simp, id) {
-            Some(p) => format_poly(&arena, &p),
-            None => arena.display_short(id).to_string(),
+/// The LaTeX name of a group's entry `(i, j)`: `M_{1,2}`, `G_{1}`, `p_{3}`.
+fn latex_entry_name(g: &Group, k: usize) -> String {
+    let name = &g.entries[k].name;
+    let (base, index) = name.split_once('[').unwrap_or((name, "]"));
+    let base = match base {
+        "tau" => "\\tau",
+        "JTf" => "(J^T f)",
+        b => b,
+    };
+    format!("{base}_{{{}}}", index.trim_end_matches(']'))
+}
+
+/// LaTeX: a complete document. Every group is a matrix (or column vector); entries too
+/// long for a matrix cell are named there and given in an aligned list below it, followed
+/// by the group's intermediate quantities.
+pub fn latex(d: &Derivation, title: &str) -> String {
+    let r = render(d);
+    let mut out = String::new();
+    out.push_str(
+        "\\documentclass[a4paper,10pt]{article}\n\\usepackage{amsmath}\n\
+         \\setcounter{MaxMatrixCols}{32}\n\\allowdisplaybreaks\n\
+         \\setlength{\\parindent}{0pt}\n\\begin{document}\n",
+    );
+    let _ = writeln!(out, "\\section*{{{}}}", latex_text(title));
+    let _ = writeln!(
+        out,
+        "$s_K = \\sin q_K$, $c_K = \\cos q_K$; SI units. The $t_N$ (and $\\tilde{{s}}_N$, \
+         $\\tilde{{c}}_N$) are each group's intermediate quantities, named as in its \
+         generated function.\n"
+    );
+    for g in &r.groups {
+        let _ = writeln!(
+            out,
+            "\\subsection*{{{} \\texttt{{{}}}}}",
+            latex_text(g.group.title),
+            latex_text(g.group.function)
+        );
+        let bodies: Vec<String> = g.bodies.iter().map(|b| latex_body(&r.arena, b)).collect();
+        let (rows, cols) = g.group.shape;
+        let mut long = Vec::new();
+        let cell = |k: usize, long: &mut Vec<usize>| {
+            if bodies[k].len() > MAX_MATRIX_ENTRY {
+                long.push(k);
+                latex_entry_name(&g.group, k)
+            } else {
+                bodies[k].clone()
+            }
         };
-        Value::String(s)
-    };
-    let mut mat = |m: &[Vec<Id>]| -> Value {
-        Value::Array(
-            m.iter()
-                .map(|row| Value::Array(row.iter().map(|&id| render(id)).collect()))
-                .collect(),
-        )
-    };
-    let m = mat(&d.mass_matrix);
-    let c = mat(&d.coriolis_matrix);
-    let j = mat(&d.tool_jacobian);
-    let as_rows = |v: &[Id]| vec![v.to_vec()];
-    let row = |x: Value| match x {
-        Value::Array(mut rows) if rows.len() == 1 => rows.swap_remove(0),
-        other => other,
-    };
-    let g = row(mat(&as_rows(&d.gravity)));
-    let tau = row(mat(&as_rows(&d.inverse_dynamics)));
-    let p = row(mat(&as_rows(&d.tool_position)));
-    let z = row(mat(&as_rows(&d.tool_axis)));
-    let jtf = row(mat(&as_rows(&d.tool_force_torque)));
-    json!({
-        "model": model,
-        "dof": d.dof,
-        "notation": "sK = sin(qK), cK = cos(qK); SI units",
-        "M": m,
-        "C": c,
-        "G": g,
-        "tau": tau,
-        "tool_position": p,
-        "tool_axis": z,
-        "tool_jacobian": j,
-        "tool_force_torque": jtf,
-    })
+        let symbol = match g.group.key {
+            "M" => "M(q)",
+            "C" => "C(q, \\dot{q})",
+            "G" => "G(q)",
+            "tau" => "\\tau",
+            "tool_position" => "p(q)",
+            "tool_axis" => "z(q)",
+            "tool_jacobian" => "J(q)",
+            _ => "J(q)^T f",
+        };
+        let _ = writeln!(out, "\\[\n{symbol} = \\begin{{bmatrix}}");
+        for i in 0..rows {
+            let row: Vec<String> = (0..cols).map(|j| cell(i * cols + j, &mut long)).collect();
+            let _ = writeln!(out, "{} \\\\", row.join(" & "));
+        }
+        out.push_str("\\end{bmatrix}\n\\]\n");
+        if !long.is_empty() {
+            out.push_str("\\begin{align*}\n");
+            for k in long {
+                let _ = writeln!(
+                    out,
+                    "{} &= {} \\\\",
+                    latex_entry_name(&g.group, k),
+                    bodies[k]
+                );
+            }
+            out.push_str("\\end{align*}\n");
+        }
+        if !g.definitions.is_empty() {
+            out.push_str("where\n\\begin{align*}\n");
+            for (name, m) in &g.definitions {
+                let _ = writeln!(out, "{} &= {} \\\\", latex_symbol(name), latex_math(m));
+            }
+            out.push_str("\\end{align*}\n");
+        }
+    }
+    out.push_str("\\end{document}\n");
+    out
 }

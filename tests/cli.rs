@@ -36,9 +36,18 @@ fn close(a: f64, b: f64, scale: f64) -> bool {
     (a - b).abs() <= 1e-12 * scale.max(1.0)
 }
 
+/// The user's model (`models/fcm.toml`, or `FCM_MODEL`), as a command-line argument.
+fn user_model() -> String {
+    fcm_test_models::user_model().display().to_string()
+}
+
+/// The frozen copy of the paper's model, for the checks of the paper's numbers.
+const PAPER_MODEL: &str = "tests/models/fcm_paper.toml";
+
 #[test]
 fn eval_agrees_with_the_compiled_in_model() {
     use fcm_runtime::model;
+    let user = user_model();
     let states: [([f64; 2], [f64; 2], [f64; 2]); 4] = [
         ([0.0, 0.0], [0.0, 0.0], [0.0, 0.0]),
         ([0.3, -0.2], [1.0, 2.0], [0.5, -1.0]),
@@ -48,6 +57,8 @@ fn eval_agrees_with_the_compiled_in_model() {
     for (q, qd, qdd) in states {
         let out = fcm(&[
             "eval",
+            "--model",
+            &user,
             "--q",
             &list(&q),
             "--qd",
@@ -111,10 +122,16 @@ fn eval_agrees_with_the_compiled_in_model() {
 
 #[test]
 fn emit_is_identical_across_processes_and_matches_the_library() {
-    let model = fcm_codegen::model::load_model(&root().join("models/fcm.toml")).unwrap();
-    let lib = fcm_codegen::generate_model(&model, "fcm.toml").code;
+    let user = user_model();
+    let model = fcm_codegen::model::load_model(std::path::Path::new(&user)).unwrap();
+    let label = fcm_test_models::user_model()
+        .file_name()
+        .unwrap()
+        .to_string_lossy()
+        .into_owned();
+    let lib = fcm_codegen::generate_model(&model, &label).code;
     for _ in 0..3 {
-        let out = fcm(&["emit"]);
+        let out = fcm(&["emit", "--model", &user]);
         assert!(out.status.success());
         assert_eq!(String::from_utf8(out.stdout).unwrap(), lib);
     }
@@ -157,7 +174,7 @@ fn emit_writes_the_file_only_when_it_changes() {
 
 #[test]
 fn eval_rejects_a_state_of_the_wrong_size() {
-    let out = fcm(&["eval", "--q", "0.1"]);
+    let out = fcm(&["eval", "--model", PAPER_MODEL, "--q", "0.1"]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
@@ -168,15 +185,46 @@ fn eval_rejects_a_state_of_the_wrong_size() {
 
 #[test]
 fn derive_formats_parse() {
-    let v = parse(&fcm(&["derive", "--format", "json"]));
+    // The paper's numbers, from the frozen copy of the paper's model.
+    let v = parse(&fcm(&[
+        "derive",
+        "--model",
+        PAPER_MODEL,
+        "--format",
+        "json",
+    ]));
     assert_eq!(v["dof"], 2);
     assert_eq!(v["M"][1][1], "0.092072313304");
-    let latex = fcm(&["derive", "--format", "latex"]);
-    assert!(String::from_utf8_lossy(&latex.stdout).starts_with("\\begin{align*}"));
-    let sym = fcm(&["derive", "--symbolic"]);
+    let sym = fcm(&["derive", "--model", PAPER_MODEL, "--symbolic"]);
     let text = String::from_utf8_lossy(&sym.stdout);
     assert!(
         text.contains("M[2,2] = 2*a2*rx2*m2 + a2^2*m2 + rx2^2*m2 + Izz2"),
         "{text}"
     );
+    // Any model: every format of the user's model is well formed (tests/printed_equations.rs
+    // checks what the text and JSON mean).
+    let user = user_model();
+    let v = parse(&fcm(&["derive", "--model", &user, "--format", "json"]));
+    let n = v["dof"].as_u64().expect("dof") as usize;
+    assert_eq!(v["M"].as_array().map(Vec::len), Some(n));
+    assert!(v["where"].is_object());
+    for format in ["text", "latex"] {
+        let out = fcm(&["derive", "--model", &user, "--format", format]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = String::from_utf8(out.stdout).expect("UTF-8");
+        assert!(text.contains("M[1,1] =") || format == "latex", "{text}");
+        if format == "latex" {
+            assert!(text.starts_with("\\documentclass"), "{text}");
+            assert!(text.trim_end().ends_with("\\end{document}"), "{text}");
+            assert_eq!(
+                text.matches("\\begin{").count(),
+                text.matches("\\end{").count(),
+                "{text}"
+            );
+        }
+    }
 }

@@ -1,43 +1,61 @@
-//! Snapshots of the derived equations and of the generated Rust, per model: editing a
-//! model and running `cargo insta review` shows exactly which equations changed.
+//! Snapshots of the derived equations (as `fcm derive` prints them) and of the generated
+//! Rust, for every model of the repository in every formulation: editing a model and running
+//! `cargo insta test --review` shows exactly which equations changed.
+//!
+//! `FCM_SNAPSHOT_DIR` puts the snapshots elsewhere than `tests/snapshots` (tests/workflow.rs
+//! accepts an edited model's snapshots into a scratch folder).
+
+mod common;
 
 use std::path::PathBuf;
 
 use fcm_codegen::model::load_model;
 use fcm_symbolic::{derive, DeriveOptions, Parameters};
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
 fn settings() -> insta::Settings {
+    let dir = std::env::var_os("FCM_SNAPSHOT_DIR").map_or_else(
+        || PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/snapshots"),
+        PathBuf::from,
+    );
     let mut s = insta::Settings::clone_current();
-    s.set_snapshot_path(root().join("tests/snapshots"));
+    s.set_snapshot_path(dir);
     s.set_prepend_module_to_snapshot(false);
     s.set_omit_expression(true);
     s
 }
 
+fn label(path: &std::path::Path) -> String {
+    path.file_name()
+        .unwrap_or_default()
+        .to_string_lossy()
+        .into_owned()
+}
+
 #[test]
 fn derived_equations_and_generated_code() {
-    for (name, path) in fcm_test_models::MODEL_FILES {
-        let model = load_model(&root().join(path)).expect("model loads");
-        let file = PathBuf::from(path);
-        let label = file.file_name().unwrap().to_string_lossy().into_owned();
-        let d = derive(&model.chain, &DeriveOptions::default());
-        let header = format!("equations of model \"{}\" ({label})", model.chain.name);
+    for f in common::formulations() {
+        let d = common::derivation(&f);
+        let header = format!(
+            "equations of model \"{}\" ({}), {:?}",
+            f.model.chain.name,
+            label(&f.path),
+            f.method
+        );
         let text = fcm::equations::text(&d, &header);
-        let code = fcm_codegen::generate_model(&model, &label);
+        let code = fcm_codegen::generate::generate(
+            &d,
+            &fcm_codegen::compile::module_info(&f.model, &label(&f.path)),
+        );
         settings().bind(|| {
-            insta::assert_snapshot!(format!("{name}_equations"), text);
-            insta::assert_snapshot!(format!("{name}_generated"), code.code);
+            insta::assert_snapshot!(format!("{}_equations", f.name), text);
+            insta::assert_snapshot!(format!("{}_generated", f.name), code.code);
         });
     }
 }
 
 #[test]
 fn symbolic_equations_of_the_cannon() {
-    let model = load_model(&root().join("models/fcm.toml")).expect("model loads");
+    let model = load_model(&fcm_test_models::user_model()).expect("model loads");
     let options = DeriveOptions {
         parameters: Parameters::Symbolic,
         ..DeriveOptions::default()
@@ -49,10 +67,15 @@ fn symbolic_equations_of_the_cannon() {
 
 #[test]
 fn generation_is_deterministic_in_process() {
-    for (_, path) in fcm_test_models::MODEL_FILES {
-        let model = load_model(&root().join(path)).expect("model loads");
+    for f in common::formulations() {
+        let a = fcm::equations::text(&common::derivation(&f), "");
+        let b = fcm::equations::text(&common::derivation(&f), "");
+        assert_eq!(a, b, "{}: two printings differ", f.name);
+    }
+    for (_, path) in fcm_test_models::model_files() {
+        let model = load_model(&path).expect("model loads");
         let a = fcm_codegen::generate_model(&model, "m.toml").code;
         let b = fcm_codegen::generate_model(&model, "m.toml").code;
-        assert_eq!(a, b, "{path}: two generations differ");
+        assert_eq!(a, b, "{}: two generations differ", path.display());
     }
 }

@@ -1,5 +1,9 @@
 //! The model loader: the paper's model loads exactly; every kind of mistake is reported with
 //! the field path and the right line.
+//!
+//! The paper's numbers and the edits that must be rejected are checked on the frozen copy
+//! `tests/models/fcm_paper.toml`, never on `models/fcm.toml`, the model a user edits (which
+//! is only checked to load: `FCM_MODEL` names another, relative to `fcm-runtime/`).
 
 use std::path::PathBuf;
 
@@ -13,8 +17,11 @@ fn repo(path: &str) -> PathBuf {
         .join(path)
 }
 
+/// The frozen copy of the paper's model.
+const PAPER_MODEL: &str = "tests/models/fcm_paper.toml";
+
 fn fcm_text() -> String {
-    std::fs::read_to_string(repo("models/fcm.toml")).unwrap()
+    std::fs::read_to_string(repo(PAPER_MODEL)).unwrap()
 }
 
 /// 1-based line of the first line containing `needle`.
@@ -56,7 +63,7 @@ fn assert_error(err: &ModelError, line: usize, field: &str, message_part: &str) 
 
 #[test]
 fn paper_model_is_exact() {
-    let model = load_model(&repo("models/fcm.toml")).unwrap();
+    let model = load_model(&repo(PAPER_MODEL)).unwrap();
     assert!(model.warnings.is_empty(), "{:?}", model.warnings);
     let c = &model.chain;
     assert_eq!(c.name, "fcm");
@@ -106,6 +113,16 @@ fn paper_model_is_exact() {
     assert_eq!(smc.lambda, vec![800.0, 800.0]);
     assert_eq!(smc.k, vec![500.0, 400.0]);
     assert_eq!(smc.phi, vec![1.0, 1.0]);
+}
+
+#[test]
+fn the_users_model_loads() {
+    let path = match std::env::var_os("FCM_MODEL") {
+        Some(p) => repo("fcm-runtime").join(PathBuf::from(p)),
+        None => repo("models/fcm.toml"),
+    };
+    let model = load_model(&path).unwrap_or_else(|e| panic!("{e}"));
+    assert!(model.chain.dof() >= 1);
 }
 
 #[test]

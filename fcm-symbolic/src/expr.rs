@@ -641,7 +641,6 @@ impl Arena {
             arena: self,
             id,
             short_trig: false,
-            names: None,
         }
     }
 
@@ -651,77 +650,7 @@ impl Arena {
             arena: self,
             id,
             short_trig: true,
-            names: None,
         }
-    }
-
-    /// Renders `roots` without expanding shared subexpressions: every sum or product that
-    /// occurs more than once gets a name `x1, x2, ...` (numbered in order of first use) and
-    /// one definition line. Returns `(definitions, roots)`; short trigonometric names.
-    pub fn format_shared(&self, roots: &[Id]) -> (Vec<(String, String)>, Vec<String>) {
-        // count uses of each node among the roots' DAG
-        let max = roots.iter().map(|r| r.index() + 1).max().unwrap_or(0);
-        let mut uses = vec![0u32; max];
-        let mut seen = vec![false; max];
-        let mut stack: Vec<Id> = roots.to_vec();
-        while let Some(x) = stack.pop() {
-            if std::mem::replace(&mut seen[x.index()], true) {
-                continue;
-            }
-            for c in self.node(x).children() {
-                uses[c.index()] += 1;
-                stack.push(c);
-            }
-        }
-        for r in roots {
-            uses[r.index()] += 1;
-        }
-        let shared = |x: Id| {
-            uses[x.index()] >= 2 && matches!(self.node(x), Node::Sum(..) | Node::Product(..))
-        };
-        // name shared nodes in post-order of first use (operands first)
-        let mut names: HashMap<Id, String> = HashMap::new();
-        let mut order: Vec<Id> = Vec::new();
-        let mut done = vec![false; max];
-        for &r in roots {
-            let mut st: Vec<(Id, bool)> = vec![(r, false)];
-            while let Some((x, expanded)) = st.pop() {
-                if done[x.index()] {
-                    continue;
-                }
-                if expanded {
-                    done[x.index()] = true;
-                    if shared(x) && !roots.contains(&x) {
-                        order.push(x);
-                    }
-                    continue;
-                }
-                st.push((x, true));
-                for c in self.node(x).children().into_iter().rev() {
-                    if !done[c.index()] {
-                        st.push((c, false));
-                    }
-                }
-            }
-        }
-        for (k, &x) in order.iter().enumerate() {
-            names.insert(x, format!("x{}", k + 1));
-        }
-        let render = |id: Id| {
-            Display {
-                arena: self,
-                id,
-                short_trig: true,
-                names: Some(&names),
-            }
-            .to_string()
-        };
-        let defs = order
-            .iter()
-            .map(|&x| (names[&x].clone(), render(x)))
-            .collect();
-        let outs = roots.iter().map(|&r| render(r)).collect();
-        (defs, outs)
     }
 }
 
@@ -747,7 +676,6 @@ pub struct Display<'a> {
     arena: &'a Arena,
     id: Id,
     short_trig: bool,
-    names: Option<&'a HashMap<Id, String>>,
 }
 
 impl Display<'_> {
@@ -761,11 +689,6 @@ impl Display<'_> {
 
     fn write(&self, f: &mut fmt::Formatter<'_>, id: Id, parent_prec: u8) -> fmt::Result {
         let a = self.arena;
-        if id != self.id {
-            if let Some(name) = self.names.and_then(|n| n.get(&id)) {
-                return write!(f, "{name}");
-            }
-        }
         match a.node(id) {
             Node::Num(n) => {
                 if n.is_negative() && parent_prec > 0 {

@@ -46,6 +46,32 @@ pub enum Method {
     Auto,
 }
 
+impl Method {
+    /// The formulation [`derive`] uses for `chain`: `Lagrangian` or `Recursive`.
+    pub fn resolve(self, chain: &Chain) -> Method {
+        match self {
+            Method::Lagrangian | Method::Recursive => self,
+            Method::Auto => {
+                // Each constant angle that is not a multiple of 90 degrees adds a sine-cosine
+                // pair of atoms to every expansion; beyond one of them the expanded forms
+                // swell (a 3-joint arm with generic twists: 7,400 multiplications and 2.7 s
+                // against 400 and 0.2 s recursively).
+                let inexact = chain
+                    .joints
+                    .iter()
+                    .flat_map(|j| [j.alpha, j.theta])
+                    .filter(|a| !a.cos_sin().0.is_exact())
+                    .count();
+                if chain.dof() <= 4 && inexact <= 1 {
+                    Method::Lagrangian
+                } else {
+                    Method::Recursive
+                }
+            }
+        }
+    }
+}
+
 /// Options of [`derive`].
 #[derive(Clone, Copy, Debug)]
 pub struct DeriveOptions {
@@ -287,23 +313,7 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
 
     let zero = b.ar.int(0);
     let one = b.ar.int(1);
-    let lagrangian = match options.method {
-        Method::Lagrangian => true,
-        Method::Recursive => false,
-        Method::Auto => {
-            // Each constant angle that is not a multiple of 90 degrees adds a sine-cosine
-            // pair of atoms to every expansion; beyond one of them the expanded forms swell
-            // (a 3-joint arm with generic twists: 7,400 multiplications and 2.7 s against
-            // 400 and 0.2 s recursively).
-            let inexact = chain
-                .joints
-                .iter()
-                .flat_map(|j| [j.alpha, j.theta])
-                .filter(|a| !a.cos_sin().0.is_exact())
-                .count();
-            n <= 4 && inexact <= 1
-        }
-    };
+    let lagrangian = options.method.resolve(chain) == Method::Lagrangian;
 
     // ---- kinematics: world pose of every link frame, joint axes and origins
     let mut rot: M3 = [[one, zero, zero], [zero, one, zero], [zero, zero, one]];

@@ -157,9 +157,9 @@ pub fn workspace_path(relative: &str) -> PathBuf {
 /// The chain of the generated module `name` (looked up in `fcm_test_models::MODULES`),
 /// loaded from its model file.
 pub fn chain(name: &str) -> Chain {
-    let (_, file) = fcm_test_models::MODULES
+    let (_, file, _) = fcm_test_models::MODULES
         .iter()
-        .find(|(module, _)| *module == name)
+        .find(|(module, _, _)| *module == name)
         .unwrap_or_else(|| panic!("{name} is not in fcm_test_models::MODULES"));
     let path = workspace_path(file);
     match fcm_codegen::model::load_model(&path) {
@@ -248,4 +248,62 @@ pub fn rk4_step<const N: usize>(
 /// Bit patterns of a flattened `f64` quantity, for exact comparisons.
 pub fn bits(v: &[f64]) -> Vec<u64> {
     v.iter().map(|x| x.to_bits()).collect()
+}
+
+/// One model derived one way: what the equation and code snapshots and the printed-equation
+/// round trip cover.
+#[derive(Clone, Debug)]
+pub struct Formulation {
+    /// The snapshot name: the model's, with `_recursive` for the recursive formulation of a
+    /// model that `Method::Auto` derives by Lagrange.
+    pub name: String,
+    /// The model file.
+    pub path: PathBuf,
+    /// The model.
+    pub model: fcm_codegen::model::Model,
+    /// `Method::Lagrangian` or `Method::Recursive`.
+    pub method: fcm_symbolic::Method,
+}
+
+/// Every model of the repository (`fcm_test_models::model_files`) in each formulation:
+/// the one `Method::Auto` picks and, if that is Lagrange's, the recursive one too.
+pub fn formulations() -> Vec<Formulation> {
+    use fcm_symbolic::Method;
+    let mut out = Vec::new();
+    for (name, path) in fcm_test_models::model_files() {
+        let model = fcm_codegen::model::load_model(&path)
+            .unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()));
+        let auto = Method::Auto.resolve(&model.chain);
+        if auto == Method::Lagrangian {
+            out.push(Formulation {
+                name: name.clone(),
+                path: path.clone(),
+                model: model.clone(),
+                method: auto,
+            });
+            out.push(Formulation {
+                name: format!("{name}_recursive"),
+                path,
+                model,
+                method: Method::Recursive,
+            });
+        } else {
+            out.push(Formulation {
+                name,
+                path,
+                model,
+                method: auto,
+            });
+        }
+    }
+    out
+}
+
+/// The derivation of `f` (numeric parameters).
+pub fn derivation(f: &Formulation) -> fcm_symbolic::Derivation {
+    let options = fcm_symbolic::DeriveOptions {
+        method: f.method,
+        ..fcm_symbolic::DeriveOptions::default()
+    };
+    fcm_symbolic::derive(&f.model.chain, &options)
 }

@@ -4,26 +4,53 @@
 
 pub use fcm_runtime::Real;
 
-/// The models whose equations and generated code are snapshotted: `(module, path relative
-/// to the workspace root)`.
-pub const MODEL_FILES: [(&str, &str); 3] = [
-    ("fcm", "models/fcm.toml"),
-    ("rrr_modified", "tests/models/rrr_modified.toml"),
-    ("stanford_like", "tests/models/stanford_like.toml"),
-];
+use std::path::{Path, PathBuf};
 
-/// Every generated module and its model file (the `_recursive` modules are the same models
-/// derived with `Method::Recursive`).
-pub const MODULES: [(&str, &str); 8] = [
-    ("fcm", "models/fcm.toml"),
-    ("rrr_modified", "tests/models/rrr_modified.toml"),
-    ("stanford_like", "tests/models/stanford_like.toml"),
-    ("puma560", "models/puma560.toml"),
-    ("panda", "models/panda.toml"),
-    ("fcm_recursive", "models/fcm.toml"),
-    ("rrr_modified_recursive", "tests/models/rrr_modified.toml"),
-    ("stanford_like_recursive", "tests/models/stanford_like.toml"),
-];
+include!(concat!(env!("OUT_DIR"), "/modules.rs"));
+
+/// The workspace root.
+pub fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// The user's model file, as the tests that read it at run time find it: the file named by
+/// `FCM_MODEL` (relative paths from `fcm-runtime/`, as its build script takes them), else
+/// `models/fcm.toml`. Setting `FCM_MODEL` for a whole `cargo test` compiles and reads one
+/// model throughout; setting it only when running already-built tests points just the tests
+/// that read the model at run time elsewhere (tests/workflow.rs).
+pub fn user_model() -> PathBuf {
+    match std::env::var_os("FCM_MODEL") {
+        Some(p) => workspace().join("fcm-runtime").join(PathBuf::from(p)),
+        None => workspace().join("models/fcm.toml"),
+    }
+}
+
+/// Every model of the repository, as `(name, file)`: the user's model as `fcm`
+/// ([`user_model`]), then every other `models/*.toml` and `tests/models/*.toml` by name
+/// (`models/scenarios.toml` holds the simulator's experiments, not a model).
+pub fn model_files() -> Vec<(String, PathBuf)> {
+    let mut out = vec![("fcm".to_string(), user_model())];
+    for dir in ["models", "tests/models"] {
+        let mut files: Vec<PathBuf> = std::fs::read_dir(workspace().join(dir))
+            .unwrap_or_else(|e| panic!("{dir}: {e}"))
+            .map(|e| e.expect("directory entry").path())
+            .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+            .collect();
+        files.sort();
+        for f in files {
+            let name = f
+                .file_stem()
+                .unwrap_or_default()
+                .to_string_lossy()
+                .into_owned();
+            if dir == "models" && (name == "fcm" || name == "scenarios") {
+                continue;
+            }
+            out.push((name, f));
+        }
+    }
+    out
+}
 
 pub mod fcm {
     use crate::Real;
@@ -63,4 +90,9 @@ pub mod rrr_modified_recursive {
 pub mod stanford_like_recursive {
     use crate::Real;
     include!(concat!(env!("OUT_DIR"), "/stanford_like_recursive.rs"));
+}
+
+pub mod fcm_paper {
+    use crate::Real;
+    include!(concat!(env!("OUT_DIR"), "/fcm_paper.rs"));
 }
