@@ -1,12 +1,14 @@
 //! `fcm errata`: the report is locked by a snapshot, and its key findings are asserted on the
-//! computed analysis (not on the text).
+//! computed analysis (not on the text). The errata are the paper's: they are checked on the
+//! frozen copy of the paper's model, `tests/models/fcm_paper.toml`, not on the editable
+//! `models/fcm.toml`.
 
 use std::path::PathBuf;
 
 use fcm::errata::{aim_ik, analyse, paper_ik, render, run, tip_ik, Analysis, ErrataArgs, Geometry};
 
 fn model() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/fcm.toml")
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/models/fcm_paper.toml")
 }
 
 fn analysis() -> Analysis {

@@ -141,19 +141,23 @@ macro_rules! physics {
                 assert!(failures.is_empty(), "{}", failures.join("\n"));
             }
 
-            /// `G` against central differences of the generated potential energy. The error is
-            /// relative to `max(max |G|, 1e-3 * the largest |G| over all states)`: central
-            /// differences carry an absolute rounding error of about `eps |P| / h` (here ~1e-9),
-            /// which no tolerance relative to a vanishing `G` (fcm: `G2 ~ cos q2`) can absorb.
+            /// `G` against central differences of the generated potential energy, within
+            /// an absolute and a relative tolerance: central differences carry an absolute
+            /// rounding error of about `eps |P| / h` (here ~1e-9), which no tolerance
+            /// relative to a vanishing `G` (fcm: `G2 ~ cos q2`) can absorb.
             #[test]
             fn gravity_is_gradient_of_potential_energy() {
                 let mut rng = Rng::new(3, NAME);
                 let h = 1e-6;
                 let qs: Vec<[f64; N]> = (0..STATES).map(|_| positions(&mut rng)).collect();
-                let scale = qs
+                let p_scale = qs
                     .iter()
-                    .map(|q| common::max_abs(&generated::gravity(q)))
-                    .fold(0.0, f64::max);
+                    .map(|q| generated::potential_energy(q)[0].abs())
+                    .fold(1.0, f64::max);
+                // 64 roundings of |P| over the step 2h, doubled: far above what occurs,
+                // far below any error in G
+                let absolute = 64.0 * f64::EPSILON * p_scale / h;
+                let relative = 1e-7;
                 let (mut worst, mut worst_plain) = (0.0f64, 0.0f64);
                 for q in &qs {
                     let g = generated::gravity(q);
@@ -166,17 +170,17 @@ macro_rules! physics {
                             / (2.0 * h)
                     });
                     let plain = common::rel_err(&fd, &g);
-                    let err = plain * common::max_abs(&g).max(1e-300)
-                        / common::max_abs(&g).max(1e-3 * scale).max(1e-300);
+                    let tol = absolute + relative * common::max_abs(&g);
+                    let diff = plain * common::max_abs(&g).max(1e-300);
                     assert!(
-                        err <= 1e-7,
-                        "{NAME}: G = {g:?} but central differences of P give {fd:?} (relative error {err:e}) at q = {q:?}"
+                        diff <= tol,
+                        "{NAME}: G = {g:?} but central differences of P give {fd:?} (difference {diff:e} > {tol:e}) at q = {q:?}"
                     );
-                    worst = worst.max(err);
+                    worst = worst.max(diff / tol);
                     worst_plain = worst_plain.max(plain);
                 }
                 println!(
-                    "{NAME}: largest relative error of G vs dP/dq (h = {h:e}): {worst:.3e} (plain max|fd-G|/max|G|: {worst_plain:.3e})"
+                    "{NAME}: largest error of G vs dP/dq (h = {h:e}) as a fraction of the tolerance {absolute:.1e} + {relative:e} |G|: {worst:.3} (plain max|fd-G|/max|G|: {worst_plain:.3e})"
                 );
             }
 

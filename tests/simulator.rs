@@ -318,22 +318,45 @@ fn the_physical_jet_exerts_no_joint_torque_on_the_cannon() {
     }
 }
 
+/// The appendix's force terms: `tau1` contains `+ F s1 (a1 + l c2)`, `tau2` contains
+/// `+ F c1 s2 l`, with `l = a2 + x_c2` the distance of link 2's centre of mass from joint 2
+/// (the paper writes `a1 - L2/2 c2 + a2 c2` and `-1/2 F c1 s2 (L2 - 2 a2)`, `x_c2 = -L2/2`).
+/// These are the torques the actuators supply against the force, i.e. `-tau_ext`.
+fn appendix_force_terms(f: f64, (a1, a2, xc2): (f64, f64, f64), q: &[f64; 2]) -> [f64; 2] {
+    let (s1, c1, s2, c2) = (q[0].sin(), q[0].cos(), q[1].sin(), q[1].cos());
+    let l = a2 + xc2;
+    [f * s1 * (a1 + l * c2), f * c1 * s2 * l]
+}
+
 #[test]
 fn the_paper_jet_reproduces_the_appendix_force_terms() {
-    // Appendix: tau1 contains + F s1 (a1 - L2/2 c2 + a2 c2), tau2 contains
-    // - 1/2 F c1 s2 (L2 - 2 a2); with a1 = 0.1 m, a2 = L2 = 0.27556 m. These are the torques
-    // the actuators supply against the force, i.e. -tau_ext.
-    let (a1, a2, l2) = (0.1, 0.27556, 0.27556);
+    // The paper's numbers, a1 = 0.1 m, a2 = L2 = 0.27556 m, in the frozen paper model's code.
     let f = JET_REACTION_FORCE;
+    let mut rng = Lcg(13);
+    for _ in 0..1000 {
+        let q = [rng.angle(), rng.angle()];
+        let tau = fcm_test_models::fcm_paper::com_force_torque(&q, &[0.0, 0.0, 0.0, f, 0.0, 0.0]);
+        let appendix = appendix_force_terms(f, (0.1, 0.27556, -0.27556 / 2.0), &q);
+        for j in 0..DOF {
+            assert!(
+                (tau[j] + appendix[j]).abs() < 1e-10 * f,
+                "{q:?}: {tau:?}, {appendix:?}"
+            );
+        }
+    }
+    // The simulator's paper jet on the compiled-in model (the user's, with its lengths: the
+    // appendix's terms hold for any masses and lengths of the cannon's geometry).
+    let model = fcm_codegen::model::load_model(&fcm_test_models::user_model()).unwrap();
+    let lengths = (
+        model.chain.joints[0].a.to_f64(),
+        model.chain.joints[1].a.to_f64(),
+        model.chain.links[1].com[0].to_f64(),
+    );
     let jet = Jet::paper(DisturbanceModel::Paper);
     let mut rng = Lcg(11);
     for _ in 0..1000 {
         let q = [rng.angle(), rng.angle()];
-        let (s1, c1, s2, c2) = (q[0].sin(), q[0].cos(), q[1].sin(), q[1].cos());
-        let appendix = [
-            f * s1 * (a1 - l2 / 2.0 * c2 + a2 * c2),
-            -0.5 * f * c1 * s2 * (l2 - 2.0 * a2),
-        ];
+        let appendix = appendix_force_terms(f, lengths, &q);
         let tau = jet.torque(0.0, &q);
         for j in 0..DOF {
             assert!(

@@ -216,7 +216,7 @@ impl fmt::Display for Term<'_> {
         }
         if !self.denominator.is_empty() {
             write!(f, "/")?;
-            let single = self.denominator.len() == 1 && self.denominator[0].1 == 1;
+            let single = self.denominator.len() == 1;
             if !single {
                 write!(f, "(")?;
             }
