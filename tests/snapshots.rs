@@ -31,8 +31,11 @@ fn label(path: &std::path::Path) -> String {
         .into_owned()
 }
 
+/// Asserts every snapshot, then fails once listing those that changed: so a plain
+/// `cargo test --no-fail-fast` leaves a `.snap.new` for every change, not only the first.
 #[test]
 fn derived_equations_and_generated_code() {
+    let mut changed = Vec::new();
     for f in common::formulations() {
         let d = common::derivation(&f);
         let header = format!(
@@ -42,15 +45,31 @@ fn derived_equations_and_generated_code() {
             f.method
         );
         let text = fcm::equations::text(&d, &header);
-        let code = fcm_codegen::generate::generate(
-            &d,
-            &fcm_codegen::compile::module_info(&f.model, &label(&f.path)),
+        let info = fcm_codegen::compile::module_info(&f.model, &label(&f.path));
+        let code = fcm_codegen::generate::generate(&d, &info).code;
+        // the printed equations grow like the generated code (issue 11: within a small
+        // factor; they are 4 to 6 times smaller)
+        assert!(
+            text.len() <= code.len(),
+            "{}: {} bytes of equations for {} of code",
+            f.name,
+            text.len(),
+            code.len()
         );
-        settings().bind(|| {
-            insta::assert_snapshot!(format!("{}_equations", f.name), text);
-            insta::assert_snapshot!(format!("{}_generated", f.name), code.code);
-        });
+        for (name, value) in [
+            (format!("{}_equations", f.name), text),
+            (format!("{}_generated", f.name), code),
+        ] {
+            let check = || settings().bind(|| insta::assert_snapshot!(name.clone(), value));
+            if std::panic::catch_unwind(std::panic::AssertUnwindSafe(check)).is_err() {
+                changed.push(name);
+            }
+        }
     }
+    assert!(
+        changed.is_empty(),
+        "changed snapshots (review with `cargo insta review`): {changed:?}"
+    );
 }
 
 #[test]
