@@ -344,8 +344,9 @@ pub fn json(d: &Derivation, model: &str) -> Value {
 
 // ---------------------------------------------------------------- LaTeX
 
-/// Entries whose LaTeX is longer than this are named in the matrix and given below it.
-const MAX_MATRIX_ENTRY: usize = 48;
+/// Shown characters of a matrix row: entries longer than their share are named in the
+/// matrix and given below it.
+const MAX_MATRIX_ROW: usize = 72;
 
 /// The LaTeX of a symbol or quantity name: `qd2` is `\dot{q}_{2}`, `Ixx2` is `I_{xx,2}`,
 /// `t17` is `t_{17}`, `s_3` is `\tilde{s}_{3}`.
@@ -394,21 +395,27 @@ fn latex_number(n: &Number) -> String {
     }
 }
 
+/// Parentheses of a fixed size, so that a long line may break inside them.
 fn paren(s: String) -> String {
-    format!("\\left({s}\\right)")
+    format!("({s})")
 }
+
+/// Marks where [`latex_lines`] may break a line: before the sign of every term, at any
+/// depth. Removed wherever the text is not broken.
+const BREAK: char = '\u{1}';
 
 fn latex_factor(f: &Factor<'_>, e: u32) -> String {
     let base = match f {
         Factor::Name(s) => latex_symbol(s),
         Factor::Call("sqrt", a) => format!("\\sqrt{{{}}}", latex_math(a)),
-        Factor::Call(name, a) => format!("\\{name}{}", paren(latex_math(a))),
-        Factor::Group(a) => paren(latex_math(a)),
+        // breaks stay possible inside parentheses, never inside braces
+        Factor::Call(name, a) => format!("\\{name}{}", paren(latex_math_terms(a).concat())),
+        Factor::Group(a) => paren(latex_math_terms(a).concat()),
     };
     if e == 1 {
         base
     } else {
-        format!("{{{base}}}^{{{e}}}")
+        format!("{{{}}}^{{{e}}}", base.replace(BREAK, ""))
     }
 }
 
@@ -447,23 +454,33 @@ fn latex_term(t: &Term<'_>) -> String {
             .iter()
             .map(|(f, e)| latex_factor(f, *e))
             .collect();
-        format!("\\frac{{{numerator}}}{{{}}}", latex_product(den))
+        let frac = format!("\\frac{{{numerator}}}{{{}}}", latex_product(den));
+        frac.replace(BREAK, "")
     }
+}
+
+/// The sign written before term `i`.
+fn latex_sign(i: usize, negative: bool) -> &'static str {
+    match (i, negative) {
+        (0, true) => "-",
+        (0, false) => "",
+        (_, true) => "\u{1} - ",
+        (_, false) => "\u{1} + ",
+    }
+}
+
+/// The terms of a printed expression, each with its sign.
+fn latex_math_terms(m: &Math) -> Vec<String> {
+    m.terms()
+        .iter()
+        .enumerate()
+        .map(|(i, t)| format!("{}{}", latex_sign(i, t.negative), latex_term(t)))
+        .collect()
 }
 
 /// LaTeX of a printed expression: its [`Math::terms`].
 pub fn latex_math(m: &Math) -> String {
-    let mut out = String::new();
-    for (i, t) in m.terms().iter().enumerate() {
-        out.push_str(match (i, t.negative) {
-            (0, true) => "-",
-            (0, false) => "",
-            (_, true) => " - ",
-            (_, false) => " + ",
-        });
-        out.push_str(&latex_term(t));
-    }
-    out
+    latex_math_terms(m).concat().replace(BREAK, "")
 }
 
 fn latex_atom(arena: &Arena, id: Id) -> String {
@@ -498,25 +515,21 @@ fn latex_plain(arena: &Arena, id: Id) -> String {
     }
 }
 
-fn latex_poly(arena: &Arena, p: &Poly) -> String {
+/// The terms of an expanded polynomial, each with its sign.
+fn latex_poly_terms(arena: &Arena, p: &Poly) -> Vec<String> {
     if p.is_zero() {
-        return "0".to_string();
+        return vec!["0".to_string()];
     }
     let mut terms: Vec<_> = p.terms().collect();
     terms.sort_by_key(|(m, _)| std::cmp::Reverse(fcm_symbolic::simplify::degree(m)));
-    let mut out = String::new();
+    let mut out = Vec::new();
     for (i, (m, c)) in terms.into_iter().enumerate() {
-        out.push_str(match (i, c.is_negative()) {
-            (0, true) => "-",
-            (0, false) => "",
-            (_, true) => " - ",
-            (_, false) => " + ",
-        });
+        let mut term = latex_sign(i, c.is_negative()).to_string();
         let mag = c.abs();
         if m.is_empty() || !mag.is_one() {
-            out.push_str(&latex_number(&mag));
+            term.push_str(&latex_number(&mag));
             if !m.is_empty() {
-                out.push_str("\\,");
+                term.push_str("\\,");
             }
         }
         let atoms: Vec<String> = m
@@ -530,17 +543,56 @@ fn latex_poly(arena: &Arena, p: &Poly) -> String {
                 }
             })
             .collect();
-        out.push_str(&atoms.join("\\,"));
+        term.push_str(&atoms.join("\\,"));
+        out.push(term);
     }
     out
 }
 
-fn latex_body(arena: &Arena, body: &Body) -> String {
+fn latex_body_terms(arena: &Arena, body: &Body) -> Vec<String> {
     match body {
-        Body::Expanded(p) => latex_poly(arena, p),
-        Body::Compact(m) => latex_math(m),
+        Body::Expanded(p) => latex_poly_terms(arena, p),
+        Body::Compact(m) => latex_math_terms(m),
     }
 }
+
+/// The right-hand side of an `align*` line, broken (at [`BREAK`]s) wherever the line would
+/// be longer than [`LATEX_LINE`] shown characters; continuation lines are indented.
+fn latex_lines(terms: &[String]) -> String {
+    let text = terms.concat();
+    let mut out = String::new();
+    let mut line = 0;
+    for piece in text.split(BREAK) {
+        let n = visible_len(piece);
+        if line > 0 && line + n > LATEX_LINE {
+            out.push_str(" \\\\\n  &\\quad ");
+            line = 0;
+        }
+        out.push_str(piece);
+        line += n;
+    }
+    out
+}
+
+/// Roughly how many characters `latex` shows: without command names, braces, spacing and
+/// sub- and superscript marks.
+fn visible_len(latex: &str) -> usize {
+    let mut n = 0;
+    let mut command = false;
+    for c in latex.chars() {
+        if command && c.is_ascii_alphabetic() {
+            continue;
+        }
+        command = c == '\\';
+        if !(command || matches!(c, '{' | '}' | '_' | '^' | ',')) {
+            n += 1;
+        }
+    }
+    n
+}
+
+/// Shown characters per `align*` line: about a line of A4 in 10 pt.
+const LATEX_LINE: usize = 66;
 
 /// Escapes text for LaTeX's text mode.
 fn latex_text(s: &str) -> String {
@@ -583,7 +635,11 @@ pub fn latex(d: &Derivation, title: &str) -> String {
          \\setcounter{MaxMatrixCols}{32}\n\\allowdisplaybreaks\n\
          \\setlength{\\parindent}{0pt}\n\\begin{document}\n",
     );
-    let _ = writeln!(out, "\\section*{{{}}}", latex_text(title));
+    let _ = writeln!(
+        out,
+        "{{\\Large\\bfseries\\raggedright {}\\par}}\\bigskip\n",
+        latex_text(title)
+    );
     let _ = writeln!(
         out,
         "$s_K = \\sin q_K$, $c_K = \\cos q_K$; SI units. The $t_N$ (and $\\tilde{{s}}_N$, \
@@ -593,15 +649,23 @@ pub fn latex(d: &Derivation, title: &str) -> String {
     for g in &r.groups {
         let _ = writeln!(
             out,
-            "\\subsection*{{{} \\texttt{{{}}}}}",
+            "\\subsection*{{{}}}\nAs the generated \\texttt{{{}}} computes it.\n",
             latex_text(g.group.title),
             latex_text(g.group.function)
         );
-        let bodies: Vec<String> = g.bodies.iter().map(|b| latex_body(&r.arena, b)).collect();
+        let terms: Vec<Vec<String>> = g
+            .bodies
+            .iter()
+            .map(|b| latex_body_terms(&r.arena, b))
+            .collect();
+        let bodies: Vec<String> = terms
+            .iter()
+            .map(|t| t.concat().replace(BREAK, ""))
+            .collect();
         let (rows, cols) = g.group.shape;
         let mut long = Vec::new();
         let cell = |k: usize, long: &mut Vec<usize>| {
-            if bodies[k].len() > MAX_MATRIX_ENTRY {
+            if visible_len(&bodies[k]) > MAX_MATRIX_ROW / cols.max(1) {
                 long.push(k);
                 latex_entry_name(&g.group, k)
             } else {
@@ -631,7 +695,7 @@ pub fn latex(d: &Derivation, title: &str) -> String {
                     out,
                     "{} &= {} \\\\",
                     latex_entry_name(&g.group, k),
-                    bodies[k]
+                    latex_lines(&terms[k])
                 );
             }
             out.push_str("\\end{align*}\n");
@@ -639,7 +703,12 @@ pub fn latex(d: &Derivation, title: &str) -> String {
         if !g.definitions.is_empty() {
             out.push_str("where\n\\begin{align*}\n");
             for (name, m) in &g.definitions {
-                let _ = writeln!(out, "{} &= {} \\\\", latex_symbol(name), latex_math(m));
+                let _ = writeln!(
+                    out,
+                    "{} &= {} \\\\",
+                    latex_symbol(name),
+                    latex_lines(&latex_math_terms(m))
+                );
             }
             out.push_str("\\end{align*}\n");
         }
