@@ -2,8 +2,9 @@
 //! counts of M, C, G and the inverse dynamics for a synthetic serial chain of 1 to 12 joints
 //! (alternating twists, offsets in a and d, full inertia tensors, off-axis centres of mass).
 //!
-//! `cargo bench --bench growth` prints a Markdown table (both formulations) and writes the
-//! plot `docs/growth.svg` (shown in the README).
+//! `cargo bench --bench growth` prints a Markdown table (both formulations) and one of the
+//! printed equations against the generated code (`fcm derive` against `fcm emit`), and
+//! writes the plot `docs/growth.svg` (shown in the README).
 
 use std::time::Instant;
 
@@ -148,8 +149,32 @@ fn main() {
             points.push(p);
         }
     }
+    printed_equations();
     if let Err(e) = plot(&series) {
         eprintln!("plot not written: {e}");
+    }
+}
+
+/// `fcm derive` against `fcm emit` on the same chains (as the command line derives them,
+/// `Method::Auto`): time and size of the printed equations and of the generated code.
+fn printed_equations() {
+    println!();
+    println!("| joints | derive + print (s) | printed (KB) | derive + emit (s) | generated (KB) |");
+    println!("|---|---|---|---|---|");
+    let options = DeriveOptions::default();
+    for n in [2, 4, 6, 8, 10, 12] {
+        let c = chain(n);
+        let t = Instant::now();
+        let text = fcm::equations::text(&derive(&c, &options), "");
+        let print = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let code = generate(&derive(&c, &options), &info(&c)).code;
+        let emit = t.elapsed().as_secs_f64();
+        println!(
+            "| {n} | {print:.3} | {:.0} | {emit:.3} | {:.0} |",
+            text.len() as f64 / 1e3,
+            code.len() as f64 / 1e3
+        );
     }
 }
 

@@ -1,5 +1,5 @@
-//! Edit, review, green: a user edits `models/fcm.toml` (masses and lengths), reviews the
-//! changed snapshots and accepts them, and the tests of their model pass.
+//! Edit, review, green: a user edits `models/fcm.toml` (a mass, a length, a centre of mass),
+//! reviews the changed snapshots and accepts them, and the tests of their model pass.
 //!
 //! The tests that read the user's model at run time (the snapshots, the printed-equation
 //! round trip, the command line's `derive` and `emit`) are compiled into this binary too, and
@@ -20,10 +20,27 @@ mod snapshots;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// `text` with the only occurrence of `from` replaced by `to`.
-fn edit(text: &str, from: &str, to: &str) -> String {
-    assert_eq!(text.matches(from).count(), 1, "`{from}` must occur once");
-    text.replacen(from, to, 1)
+/// The user's edit: the last link heavier, the last joint's `a` longer, that link's centre
+/// of mass moved (each to a value it does not have already), as a TOML rewrite, so that it
+/// applies to whatever model the user has.
+fn edit(text: &str) -> String {
+    let mut doc: toml::Table = text.parse().expect("the user's model is TOML");
+    let mut set = |table: &str, key: &str, values: [toml::Value; 2]| {
+        let items = doc[table].as_array_mut().expect("an array of tables");
+        let item = items.last_mut().unwrap().as_table_mut().unwrap();
+        let new = if item.get(key) == Some(&values[0]) {
+            values[1].clone()
+        } else {
+            values[0].clone()
+        };
+        item.insert(key.into(), new);
+    };
+    let s = |x: &str| toml::Value::String(x.into());
+    let list = |x: &str| toml::Value::Array(vec![s(x), s("0 mm"), s("0 mm")]);
+    set("links", "mass", [s("5.2 kg"), s("5.3 kg")]);
+    set("joints", "a", [s("300 mm"), s("310 mm")]);
+    set("links", "com", [list("-150 mm"), list("-160 mm")]);
+    toml::to_string(&doc).expect("TOML")
 }
 
 /// The files of `dir` (the snapshots, and any pending `.snap.new` left by a failed run).
@@ -45,13 +62,9 @@ fn an_edited_model_ends_green() {
     let snapshots = scratch.join("snapshots");
     std::fs::create_dir_all(&snapshots).unwrap();
 
-    // The user's edit: link 2 heavier and longer, its centre of mass moved.
     let text = std::fs::read_to_string(fcm_test_models::user_model()).unwrap();
-    let text = edit(&text, "mass = \"4.06 kg\"", "mass = \"5.2 kg\"");
-    let text = edit(&text, "a = \"275.56 mm\"", "a = \"300 mm\"");
-    let text = edit(&text, "\"-137.78 mm\"", "\"-150 mm\"");
     let model = scratch.join("fcm.toml");
-    std::fs::write(&model, text).unwrap();
+    std::fs::write(&model, edit(&text)).unwrap();
 
     let original = root.join("tests/snapshots");
     for name in snapshot_files(&original) {
@@ -117,9 +130,4 @@ fn an_edited_model_ends_green() {
             before != after
         );
     }
-    let equations = std::fs::read_to_string(snapshots.join("fcm_equations.snap")).unwrap();
-    assert!(
-        !equations.contains("0.092072313304"),
-        "the paper's M[2,2] is gone"
-    );
 }
