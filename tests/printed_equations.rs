@@ -211,7 +211,7 @@ fn worst_error(
             for ((name, expr), w) in g.entries.iter().zip(&want) {
                 let got = eval(&mut arena, expr, &env, &format!("{what} {name}"));
                 let err = (got - w).abs() / scale;
-                if !(err <= worst.0) {
+                if err.is_nan() || err > worst.0 {
                     worst = (err, format!("{name} = {got} (want {w}) at q = {:?}", s.q));
                 }
             }

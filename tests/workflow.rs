@@ -9,6 +9,8 @@
 //! model's snapshots must have changed. (The tests of the compiled-in model, e.g. the
 //! simulator's, need a rebuild with `FCM_MODEL` set and are not rerun here; they check only
 //! what holds for any model, and tests/physics.rs checks every compiled model.)
+// each included test file declares its own `mod common`
+#![allow(clippy::duplicate_mod)]
 
 #[path = "cli.rs"]
 mod cli;
