@@ -19,7 +19,8 @@
 //!
 //! The pipeline is [`model`] (TOML with units -> [`fcm_symbolic::Chain`]) ->
 //! [`fcm_symbolic::derive`] (equations) -> [`lower`] (common subexpressions) -> [`emit`]
-//! (straight-line Rust) -> [`generate`] (module, header, formatting).
+//! (straight-line Rust) -> [`generate`] (module, header, formatting). [`print`] writes the
+//! same programs as equations a person reviews (`fcm derive`), with the same names.
 #![warn(missing_docs)]
 // The crate docs show a whole `build.rs`, whose `main` is the point.
 #![allow(clippy::needless_doctest_main)]
