@@ -77,17 +77,6 @@ pub enum Factor<'a> {
 }
 
 impl Math {
-    /// Number of nodes.
-    pub fn size(&self) -> usize {
-        match self {
-            Math::Number(_) | Math::Name(_) => 1,
-            Math::Add(a, b) | Math::Sub(a, b) | Math::Mul(a, b) | Math::Div(a, b) => {
-                1 + a.size() + b.size()
-            }
-            Math::Neg(a) | Math::Call(_, a) => 1 + a.size(),
-        }
-    }
-
     /// The terms of this expression read as a sum of products: additions, subtractions and
     /// negations flattened into signed terms, products into numbers first, then factors
     /// with equal factors as powers (`c5*t2*c5*0.5` is `0.5*c5^2*t2`). Equal to the
