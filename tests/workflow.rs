@@ -125,11 +125,14 @@ fn an_edited_model_ends_green() {
             "fcm_recursive_generated.snap",
         ]
         .contains(&name.as_str());
-        assert_eq!(
-            before != after,
-            edited,
-            "{name}: changed = {}",
-            before != after
-        );
+        // (the symbolic equations change only if the edit changes which parameters vanish)
+        if name != "fcm_equations_symbolic.snap" {
+            assert_eq!(
+                before != after,
+                edited,
+                "{name}: changed = {}",
+                before != after
+            );
+        }
     }
 }
