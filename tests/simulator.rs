@@ -199,6 +199,7 @@ fn settings1(duration: f64, sampling: Sampling, integrator: Integrator) -> Setti
         torque_limit: None,
         joint_limits: None,
         initial_state: None,
+        record_every: 1,
     }
 }
 
@@ -570,4 +571,40 @@ fn identical_inputs_give_bit_identical_traces() {
         );
     }
     let _ = model::JOINT_NAMES;
+}
+
+/// Recording every 10th sample (what `fcm simulate` does at its 1 kHz output rate) keeps a
+/// tenth of the rows and changes no figure: the metrics cover every sample, in order.
+#[test]
+fn decimated_recording_keeps_every_figure() {
+    let full = find(&shipped(with_duration("1 s")), "smc_jet")
+        .run(|_| {})
+        .unwrap();
+    let mut s = find(&shipped(with_duration("1 s")), "smc_jet").clone();
+    s.settings.record_every = 10;
+    let part = s.run(|_| {}).unwrap();
+    assert_eq!(full.len(), 10_001);
+    assert_eq!(part.len(), 1_001);
+    for (k, row) in part.q.iter().enumerate() {
+        assert_eq!(row, &full.q[10 * k]);
+        assert_eq!(part.tau[k], full.tau[10 * k]);
+    }
+    let stats = fcm::sim::summary::joint_stats;
+    assert_eq!(stats(&part), stats(&full));
+    // and the same as computed from the full rows, without the run's metrics
+    let mut rows_only = full.clone();
+    rows_only.metrics = None;
+    assert_eq!(stats(&rows_only), stats(&full));
+    for j in 0..DOF {
+        assert_eq!(
+            part.max_abs_error(j).to_bits(),
+            rows_only.max_abs_error(j).to_bits()
+        );
+        assert_eq!(
+            part.peak_abs_torque(j).to_bits(),
+            rows_only.peak_abs_torque(j).to_bits()
+        );
+        let (a, b) = (part.rms_error(j), rows_only.rms_error(j));
+        assert!((a - b).abs() <= 1e-15 * b, "rms {a} vs {b}");
+    }
 }

@@ -27,7 +27,7 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 
 use crate::cli::Failure;
-use scenario::{load_scenarios, parse_rate, RawExperiment, Scenario};
+use scenario::{load_scenarios, RawExperiment, Scenario};
 use trace::Trace;
 
 /// Arguments of `fcm simulate`.
@@ -61,10 +61,12 @@ pub struct SimulateArgs {
     /// Output folder.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
-    /// Write every N-th control sample to the CSVs (default: from --output-rate).
+    /// Record (and write to the CSVs) every N-th control sample (default: from
+    /// --output-rate).
     #[arg(long, value_name = "N", conflicts_with = "output_rate")]
-    pub every: Option<usize>,
-    /// Rate of the CSV rows (metrics always use every sample).
+    pub every: Option<u64>,
+    /// Rate of the recorded samples: CSV rows and figures (the summary's metrics always
+    /// cover every sample).
     #[arg(long, default_value = "1 kHz")]
     pub output_rate: String,
 }
@@ -79,6 +81,11 @@ impl SimulateArgs {
             control_rate: cli(&self.control_rate),
             duration: cli(&self.duration),
             control: self.continuous.then(|| "continuous".into()),
+            output_every: self.every.map(Into::into),
+            output_rate: self
+                .every
+                .is_none()
+                .then(|| self.output_rate.as_str().into()),
             ..RawExperiment::default()
         }
     }
@@ -142,9 +149,6 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
         }
         scenarios.retain(|s| args.experiments.contains(&s.name));
     }
-    let output_rate =
-        parse_rate(&args.output_rate).map_err(|e| Failure(format!("--output-rate: {e}")))?;
-
     let traces = run_all(&scenarios, std::io::stderr().is_terminal())?;
 
     let out = &args.out;
@@ -152,11 +156,9 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
         .map_err(|e| Failure(format!("cannot create {}: {e}", out.display())))?;
     let mut written = Vec::new();
     for (s, trace) in scenarios.iter().zip(&traces) {
-        let every = args.every.unwrap_or_else(|| {
-            ((s.settings.sampling.rate() / output_rate).round() as usize).max(1)
-        });
+        // the trace holds the recorded samples only (every `output_every`-th)
         let path = out.join(format!("{}.csv", s.name));
-        crate::atomic::write(&path, csv::trace_csv(trace, every))
+        crate::atomic::write(&path, csv::trace_csv(trace, 1))
             .map_err(|e| Failure(format!("cannot write {}: {e}", path.display())))?;
         written.push(path);
     }

@@ -24,6 +24,8 @@
 //! | `torque_limit`  | per joint, e.g. `["50 N m", "50 N m"]`   | none               |
 //! | `joint_limits`  | `true`: enforce the model's joint limits | `false`            |
 //! | `trajectory`    | per joint `{ amplitude, frequency, phase, offset }` | paper Section 5 |
+//! | `output_rate`   | rate of the recorded samples (CSV rows, figures) | every sample |
+//! | `output_every`  | record every N-th control sample instead | `1`              |
 //! | `max_samples`   | the most samples one experiment records  | [`MAX_SAMPLES`]    |
 //! | `max_steps`     | the most integration steps it takes      | [`MAX_STEPS`]      |
 //!
@@ -216,7 +218,8 @@ impl Scenario {
         ))
     }
 
-    /// Number of control samples (rows) the run records.
+    /// Number of control samples the run simulates (it records every
+    /// `settings.record_every`-th).
     pub fn samples(&self) -> u64 {
         (self.settings.duration * self.settings.sampling.rate()).round() as u64 + 1
     }
@@ -303,6 +306,10 @@ pub struct RawExperiment {
     #[allow(missing_docs)]
     pub trajectory: Field<Vec<RawSinusoid>>,
     #[allow(missing_docs)]
+    pub output_rate: Field<String>,
+    #[allow(missing_docs)]
+    pub output_every: Field<u64>,
+    #[allow(missing_docs)]
     pub max_samples: Field<u64>,
     #[allow(missing_docs)]
     pub max_steps: Field<u64>,
@@ -347,6 +354,8 @@ impl RawExperiment {
             torque_limit,
             joint_limits,
             trajectory,
+            output_rate,
+            output_every,
             max_samples,
             max_steps
         )
@@ -379,9 +388,11 @@ impl std::fmt::Display for ScenarioError {
 
 impl std::error::Error for ScenarioError {}
 
-/// The default limit on the samples (CSV rows before decimation) of one experiment: the
-/// whole trace is held in memory (about 0.5 KB a sample), so 2,000,000 samples (200 s at
-/// 10 kHz) take about 1 GB. `max_samples` raises it.
+/// The default limit on the samples one experiment records (the CSV rows): the recorded
+/// trace is held in memory (about 0.5 KB a sample), so 2,000,000 samples (2,000 s at the
+/// 1 kHz output rate of `fcm simulate`, 200 s when every 10 kHz sample is recorded) take
+/// about 1 GB; the figures and the summary's metrics cover every simulated sample however
+/// few are recorded. `max_samples` raises it.
 pub const MAX_SAMPLES: u64 = 2_000_000;
 
 /// The default limit on the integration steps of one experiment (samples times RK4
@@ -745,9 +756,22 @@ pub fn resolve(
         ));
     }
     let samples = (duration * rate).round() + 1.0;
+    let record_every = match (&raw.output_every, &raw.output_rate) {
+        (Some(e), _) => {
+            if e.value == 0 {
+                return Err(err(&e.span, "output_every", "must be at least 1".into()));
+            }
+            e.value
+        }
+        (None, Some(r)) => {
+            let out = parse_rate(&r.value).map_err(|e| err(&r.span, "output_rate", e))?;
+            (rate / out).round().max(1.0) as u64
+        }
+        (None, None) => 1,
+    };
+    let recorded = ((samples - 1.0) / record_every as f64).floor() + 1.0;
     let max_samples = raw.max_samples.as_ref().map_or(MAX_SAMPLES, |s| s.value);
-    if samples > max_samples as f64 {
-        // Point at a command-line option if one caused it, else at the rate if written.
+    if recorded > max_samples as f64 {
         // Point at the one that is further from the default (10 s, 10 kHz).
         let blame_duration = raw.control_rate.is_none()
             || (raw.duration.is_some() && duration / 10.0 >= rate / 10_000.0);
@@ -760,13 +784,19 @@ pub fn resolve(
             &span,
             field,
             format!(
-                "{} s at {} Hz is {} samples; at most {max_samples} are recorded (the trace \
-                 is held in memory, about 0.5 KB a sample)\nhelp: shorten the run, lower \
-                 control_rate, or raise the limit with `max_samples = N` (N >= {})",
+                "{} s at {} Hz, recording every {}, is {} samples; at most {max_samples} are \
+                 recorded (they are held in memory, about 0.5 KB a sample)\nhelp: shorten the \
+                 run, lower output_rate (`--output-rate`), or raise the limit with \
+                 `max_samples = N` (N >= {})",
                 g(duration),
                 g(rate),
-                g(samples),
-                g(samples)
+                if record_every == 1 {
+                    "sample".to_string()
+                } else {
+                    format!("{record_every}th")
+                },
+                g(recorded),
+                g(recorded)
             ),
         ));
     }
@@ -962,6 +992,7 @@ pub fn resolve(
             torque_limit,
             joint_limits,
             initial_state: None,
+            record_every: record_every.try_into().unwrap_or(usize::MAX),
         },
         trajectory,
     })

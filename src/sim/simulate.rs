@@ -126,6 +126,28 @@ pub struct Settings<const N: usize> {
     pub joint_limits: Option<[[f64; 2]; N]>,
     /// The state `[q, qd]` at `t = 0`; `None`: the desired state (the paper's case).
     pub initial_state: Option<[[f64; N]; 2]>,
+    /// Record every `record_every`-th sample (`k = 0, N, 2N, ...`; 0 is taken as 1); the
+    /// [`Run::metrics`] still cover every sample. Long runs keep a fraction of their
+    /// samples in memory this way: `fcm simulate` records at its output rate.
+    pub record_every: usize,
+}
+
+/// Figures of one joint over every sample of a run, recorded or not (accumulated in sample
+/// order, so they equal what the full trace gives to the last bit).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JointMetrics {
+    /// Largest `|q_des - q|`, rad.
+    pub max_abs_error: f64,
+    /// Sum over the samples of `((q_des - q) in degrees)^2`, for the RMS error.
+    pub sum_sq_error_deg: f64,
+    /// Sum over the samples of `(q_des - q)^2`, rad^2.
+    pub sum_sq_error: f64,
+    /// Largest `|tau|` commanded, N m.
+    pub peak_abs_torque: f64,
+    /// Largest `|tau_ext|`, N m.
+    pub peak_abs_external_torque: f64,
+    /// Samples counted.
+    pub samples: u64,
 }
 
 /// The recorded samples of one run, one row per control sample (`k = 0 ..= n`).
@@ -147,6 +169,8 @@ pub struct Run<const N: usize> {
     pub s: Vec<[f64; N]>,
     /// Solver counters (Dormand-Prince only).
     pub stats: Dopri5Stats,
+    /// Per joint, over every sample (also those not recorded).
+    pub metrics: Vec<JointMetrics>,
 }
 
 /// Why a simulation stopped.
@@ -228,7 +252,8 @@ where
         )));
     }
     let n = (settings.duration * rate).round() as u64;
-    let cap = n as usize + 1;
+    let every = settings.record_every.max(1) as u64;
+    let cap = (n / every) as usize + 1;
     let mut run = Run {
         t: Vec::with_capacity(cap),
         q: Vec::with_capacity(cap),
@@ -238,6 +263,7 @@ where
         tau_ext: Vec::with_capacity(cap),
         s: Vec::new(),
         stats: Dopri5Stats::default(),
+        metrics: vec![JointMetrics::default(); N],
     };
     let start = trajectory(0.0);
     let mut x: [[f64; N]; 2] = settings.initial_state.unwrap_or([start.q, start.qd]);
@@ -259,14 +285,26 @@ where
         let cmd = controller.command(&x[0], &x[1], &des, &tau_ext);
         let mut tau = cmd.tau;
         clamp_torque(&mut tau, &settings.torque_limit);
-        run.t.push(t);
-        run.q.push(x[0]);
-        run.q_des.push(des.q);
-        run.qd.push(x[1]);
-        run.tau.push(tau);
-        run.tau_ext.push(tau_ext);
-        if let Some(s) = cmd.s {
-            run.s.push(s);
+        for (j, m) in run.metrics.iter_mut().enumerate() {
+            let e = des.q[j] - x[0][j];
+            let e_deg = e.to_degrees();
+            m.max_abs_error = m.max_abs_error.max(e.abs());
+            m.sum_sq_error += e * e;
+            m.sum_sq_error_deg += e_deg * e_deg;
+            m.peak_abs_torque = m.peak_abs_torque.max(tau[j].abs());
+            m.peak_abs_external_torque = m.peak_abs_external_torque.max(tau_ext[j].abs());
+            m.samples += 1;
+        }
+        if k % every == 0 {
+            run.t.push(t);
+            run.q.push(x[0]);
+            run.q_des.push(des.q);
+            run.qd.push(x[1]);
+            run.tau.push(tau);
+            run.tau_ext.push(tau_ext);
+            if let Some(s) = cmd.s {
+                run.s.push(s);
+            }
         }
         if k % 1024 == 1023 {
             progress(k + 1);

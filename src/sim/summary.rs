@@ -48,6 +48,22 @@ pub fn joint_name(trace: &Trace, j: usize) -> String {
 ///
 /// Samples missing a joint (ragged rows) are skipped; a joint without samples gets NaN.
 pub fn joint_stats(trace: &Trace) -> Vec<JointStats> {
+    if let Some(metrics) = &trace.metrics {
+        // Accumulated over every sample in order during the run: the same numbers as below
+        // on the full trace, to the last bit.
+        return metrics
+            .iter()
+            .map(|m| JointStats {
+                max_abs_error_deg: m.max_abs_error.to_degrees(),
+                rms_error_deg: if m.samples == 0 {
+                    f64::NAN
+                } else {
+                    (m.sum_sq_error_deg / m.samples as f64).sqrt()
+                },
+                peak_abs_torque_nm: m.peak_abs_torque,
+            })
+            .collect();
+    }
     (0..joint_count(trace))
         .map(|j| {
             let errors: Vec<f64> = trace

@@ -25,6 +25,10 @@ pub struct Trace {
     pub tau_ext: Vec<Vec<f64>>,
     /// SMC's sliding variable (empty for PD).
     pub s: Vec<Vec<f64>>,
+    /// Per joint, the figures over every simulated sample, where the rows above are only
+    /// every `record_every`-th of them (`None`: the rows are all there is, e.g. a trace
+    /// read back from elsewhere). [`Trace::max_abs_error`] and the others use them.
+    pub metrics: Option<Vec<super::simulate::JointMetrics>>,
 }
 
 impl Trace {
@@ -56,6 +60,7 @@ impl Trace {
             tau: rows(&run.tau),
             tau_ext: rows(&run.tau_ext),
             s: rows(&run.s),
+            metrics: Some(run.metrics.clone()),
         }
     }
 
@@ -76,6 +81,9 @@ impl Trace {
 
     /// `max_k |e_j(t_k)|` over every sample, rad.
     pub fn max_abs_error(&self, j: usize) -> f64 {
+        if let Some(m) = self.metrics.as_ref().and_then(|m| m.get(j)) {
+            return m.max_abs_error;
+        }
         (0..self.len())
             .map(|k| self.error(k, j).abs())
             .fold(0.0, f64::max)
@@ -83,6 +91,9 @@ impl Trace {
 
     /// Root mean square of `e_j` over every sample, rad.
     pub fn rms_error(&self, j: usize) -> f64 {
+        if let Some(m) = self.metrics.as_ref().and_then(|m| m.get(j)) {
+            return (m.sum_sq_error / m.samples.max(1) as f64).sqrt();
+        }
         if self.is_empty() {
             return 0.0;
         }
@@ -92,15 +103,21 @@ impl Trace {
 
     /// `max_k |tau_j(t_k)|`, N m.
     pub fn peak_abs_torque(&self, j: usize) -> f64 {
+        if let Some(m) = self.metrics.as_ref().and_then(|m| m.get(j)) {
+            return m.peak_abs_torque;
+        }
         self.tau.iter().map(|r| r[j].abs()).fold(0.0, f64::max)
     }
 
     /// `max_k |tau_ext_j(t_k)|`, N m.
     pub fn peak_abs_external_torque(&self, j: usize) -> f64 {
+        if let Some(m) = self.metrics.as_ref().and_then(|m| m.get(j)) {
+            return m.peak_abs_external_torque;
+        }
         self.tau_ext.iter().map(|r| r[j].abs()).fold(0.0, f64::max)
     }
 
-    /// `max |s_j|` over the samples at or after `t_from` (0 without `s`).
+    /// `max |s_j|` over the recorded samples at or after `t_from` (0 without `s`).
     pub fn max_abs_s_after(&self, j: usize, t_from: f64) -> f64 {
         self.s
             .iter()
