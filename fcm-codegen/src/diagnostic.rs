@@ -29,9 +29,10 @@
 //!   span, elided with `...` on either side, and the caret run is at most
 //!   [`MAX_CARETS`] long (the header still gives the true column);
 //! - tabs are shown as four spaces; other control characters (NUL, CR, DEL, ...), Unicode
-//!   line and paragraph separators and the byte-order mark are shown as Rust escapes
-//!   (`\u{0}`), so that the caret line always has something to point at and the terminal
-//!   is not affected;
+//!   line and paragraph separators and invisible format characters (zero-width spaces,
+//!   bidirectional overrides, the byte-order mark) are shown as Rust escapes (`\u{0}`), so
+//!   that the caret line always has something to point at and what is shown is what is
+//!   there;
 //! - the reason and the notes are cut at [`MAX_MESSAGE_LEN`] characters each.
 //!
 //! A message's first line is the reason; each further line of [`ModelError::message`] (such
@@ -147,8 +148,20 @@ fn visible(text: &str, max: usize) -> String {
     out
 }
 
+/// Characters a terminal would not show as themselves: control characters, line and
+/// paragraph separators, and the invisible format characters (zero-width spaces and
+/// joiners, the byte-order mark, soft hyphen, and the bidirectional overrides that could
+/// reorder what the line appears to say).
 fn needs_escape(c: char) -> bool {
-    c.is_control() || matches!(c, '\u{2028}' | '\u{2029}' | '\u{feff}')
+    c.is_control()
+        || matches!(
+            c,
+            '\u{ad}'
+                | '\u{200b}'..='\u{200f}'
+                | '\u{2028}'..='\u{202e}'
+                | '\u{2060}'..='\u{2069}'
+                | '\u{feff}'
+        )
 }
 
 /// A source line prepared for display: the visible text and the caret run under the span.
