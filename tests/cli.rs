@@ -228,3 +228,30 @@ fn derive_formats_parse() {
         }
     }
 }
+
+/// A state too large for `f64` gives an error naming the quantity, not `NaN` with exit 0
+/// (the exact value of C qd at q = 0 is 0; `1e200^2` overflows on the way).
+#[test]
+fn eval_refuses_a_non_finite_result() {
+    let out = fcm(&[
+        "eval",
+        "--model",
+        PAPER_MODEL,
+        "--q",
+        "0,0",
+        "--qd",
+        "1e200,1e200",
+        "--json",
+    ]);
+    assert!(!out.status.success());
+    assert!(
+        out.stdout.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("evaluates to NaN") && err.contains("qd = [1e200,1e200]"),
+        "{err}"
+    );
+}
