@@ -26,7 +26,11 @@ pub fn temp_path(path: &Path) -> PathBuf {
 /// error the temporary file is removed and `path` is left as it was.
 pub fn replace_with(path: &Path, write: impl FnOnce(&Path) -> io::Result<()>) -> io::Result<()> {
     let tmp = temp_path(path);
-    let result = write(&tmp).and_then(|()| std::fs::rename(&tmp, path));
+    // flushed to the disk before the rename, so that a crash cannot leave the new name
+    // on an empty file
+    let result = write(&tmp)
+        .and_then(|()| std::fs::File::open(&tmp)?.sync_all())
+        .and_then(|()| std::fs::rename(&tmp, path));
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }

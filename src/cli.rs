@@ -253,8 +253,8 @@ pub fn run(cli: Cli) -> Result<String, Failure> {
                 };
                 return Err(Failure(format!(
                     "error: {name}{index} evaluates to {x} at q = [{}], qd = [{}], qdd = [{}]: \
-                     the state is too large for f64 arithmetic (an intermediate product \
-                     overflowed), so no number is printed",
+                     an intermediate result overflowed f64 at this state, so no number is \
+                     printed (the exact value may well be finite)",
                     show(&q),
                     show(&qd),
                     show(&qdd)

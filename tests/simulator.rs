@@ -577,10 +577,13 @@ fn identical_inputs_give_bit_identical_traces() {
 /// tenth of the rows and changes no figure: the metrics cover every sample, in order.
 #[test]
 fn decimated_recording_keeps_every_figure() {
-    let full = find(&shipped(with_duration("1 s")), "smc_jet")
-        .run(|_| {})
-        .unwrap();
     let mut s = find(&shipped(with_duration("1 s")), "smc_jet").clone();
+    assert_eq!(
+        s.settings.record_every, 10,
+        "models/scenarios.toml records at 1 kHz"
+    );
+    s.settings.record_every = 1;
+    let full = s.run(|_| {}).unwrap();
     s.settings.record_every = 10;
     let part = s.run(|_| {}).unwrap();
     assert_eq!(full.len(), 10_001);
@@ -607,4 +610,38 @@ fn decimated_recording_keeps_every_figure() {
         let (a, b) = (part.rms_error(j), rows_only.rms_error(j));
         assert!((a - b).abs() <= 1e-15 * b, "rms {a} vs {b}");
     }
+}
+
+/// The recording rate: the scenario file's `output_rate` (1 kHz in models/scenarios.toml),
+/// replaced by either command-line option, which also replace each other.
+#[test]
+fn output_settings_layer_as_documented() {
+    let every = |over: RawExperiment| find(&shipped(over), "pd").settings.record_every;
+    assert_eq!(every(RawExperiment::default()), 10);
+    assert_eq!(
+        every(RawExperiment {
+            output_every: Some(5u64.into()),
+            ..RawExperiment::default()
+        }),
+        5
+    );
+    assert_eq!(
+        every(RawExperiment {
+            output_rate: Some("100 Hz".into()),
+            ..RawExperiment::default()
+        }),
+        100
+    );
+    // a layer that sets one output setting replaces the other below it
+    let file = RawExperiment {
+        output_every: Some(7u64.into()),
+        ..RawExperiment::default()
+    };
+    let cli = RawExperiment {
+        output_rate: Some("2 kHz".into()),
+        ..RawExperiment::default()
+    };
+    let layered = file.overridden_by(&cli);
+    assert!(layered.output_every.is_none());
+    assert_eq!(layered.output_rate.unwrap().value, "2 kHz");
 }

@@ -166,9 +166,9 @@ pub fn module_info(model: &Model, source: &str) -> ModuleInfo {
     }
 }
 
-/// Derives a loaded model within its work limit ([`Model::max_derivation_work`]; the
-/// `max_work` of `options` is replaced by it): a chain too long or too oblique to derive in
-/// reasonable time and memory is a located error, not a hang.
+/// Derives a loaded model within its work limit: a chain too long or too oblique to derive
+/// in reasonable time and memory is a located error, not a hang. The limit is the model's
+/// ([`Model::max_derivation_work`], where a user raises it); `options.max_work` is not used.
 pub fn derive_model(model: &Model, options: &DeriveOptions) -> Result<Derivation, Box<ModelError>> {
     let options = DeriveOptions {
         max_work: model.max_derivation_work,
@@ -215,7 +215,10 @@ pub fn write_if_changed(path: &Path, contents: &[u8]) -> Result<bool, Error> {
         .file_name()
         .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
     let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    fs::write(&tmp, contents).map_err(io_err)?;
+    if let Err(e) = fs::write(&tmp, contents) {
+        let _ = fs::remove_file(&tmp);
+        return Err(io_err(e));
+    }
     if let Err(e) = fs::rename(&tmp, path) {
         let _ = fs::remove_file(&tmp);
         return Err(io_err(e));

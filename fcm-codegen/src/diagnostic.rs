@@ -157,10 +157,14 @@ fn needs_escape(c: char) -> bool {
         || matches!(
             c,
             '\u{ad}'
+                | '\u{61c}'
+                | '\u{180e}'
                 | '\u{200b}'..='\u{200f}'
                 | '\u{2028}'..='\u{202e}'
                 | '\u{2060}'..='\u{2069}'
                 | '\u{feff}'
+                | '\u{fff9}'..='\u{fffb}'
+                | '\u{e0000}'..='\u{e007f}'
         )
 }
 
@@ -179,37 +183,43 @@ pub struct Snippet {
 /// that starts at the 1-based character `column` and is `span_len` bytes long (clipped to
 /// the line, at least one caret). See the module docs for the rules.
 pub fn snippet(line: &str, column: usize, span_len: usize) -> Snippet {
-    // Display cells of each character, escaped where needed.
-    let cells: Vec<(char, String, usize)> = line
-        .chars()
-        .filter(|c| *c != '\n')
-        .map(|c| {
-            if c == '\t' {
-                (c, "    ".to_string(), 4)
-            } else if needs_escape(c) {
-                let e: String = c.escape_default().collect();
-                let w = e.len();
-                (c, e, w)
+    // Two passes over the line and nothing per character kept, so that a 16 MiB line costs
+    // no more than itself: first the columns of the span, then the window's text.
+    let cells = || {
+        line.chars()
+            .filter(|c| *c != '\n')
+            .map(|c| (c, cell_width(c)))
+    };
+    let start = column.saturating_sub(1);
+    let (mut caret_start, mut caret_end, mut total) = (0, 0, 0);
+    let (mut bytes, mut in_span) = (0usize, false);
+    for (i, (c, w)) in cells().enumerate() {
+        if i == start {
+            caret_start = total;
+            in_span = true;
+        }
+        if in_span {
+            if bytes >= span_len.max(1) {
+                in_span = false;
             } else {
-                (c, c.to_string(), c.width().unwrap_or(1))
+                bytes += c.len_utf8();
             }
-        })
-        .collect();
-    let start = column.saturating_sub(1).min(cells.len());
-    let mut end = start;
-    let mut bytes = 0;
-    while end < cells.len() && bytes < span_len.max(1) {
-        bytes += cells[end].0.len_utf8();
-        end += 1;
+        }
+        total += w;
+        if in_span {
+            caret_end = total;
+        }
     }
-    let col = |i: usize| -> usize { cells[..i].iter().map(|c| c.2).sum() };
-    let (caret_start, caret_end, total) = (col(start), col(end), col(cells.len()));
-    let mut width = (caret_end - caret_start).max(1);
+    if start >= cells().count() {
+        caret_start = total;
+        caret_end = total;
+    }
+    let mut width = caret_end.saturating_sub(caret_start).max(1);
     let long_span = width > MAX_CARETS;
     if long_span {
         width = MAX_CARETS;
     }
-    // The window of columns shown.
+    // The window of columns shown, widened to whole cells.
     let (mut from, mut to) = (0, total);
     if total > SNIPPET_WIDTH {
         from = caret_start.saturating_sub(SNIPPET_WIDTH / 3);
@@ -217,28 +227,54 @@ pub fn snippet(line: &str, column: usize, span_len: usize) -> Snippet {
         from = to.saturating_sub(SNIPPET_WIDTH).min(from);
     }
     let mut text = String::new();
-    if from > 0 {
-        text.push_str("...");
-    }
-    let mut at = 0;
-    for (_, shown, w) in &cells {
+    let (mut at, mut shown_from) = (0, None);
+    for (c, w) in cells() {
         if at >= from && at + w <= to {
-            text.push_str(shown);
+            shown_from.get_or_insert(at);
+            push_cell(&mut text, c);
         }
         at += w;
     }
-    if to < total {
-        text.push_str("...");
+    let shown_from = shown_from.unwrap_or(from);
+    let mut out = String::with_capacity(text.len() + 6);
+    if shown_from > 0 {
+        out.push_str("...");
     }
-    let shift = if from > 0 { 3 } else { 0 };
+    out.push_str(&text);
+    if to < total {
+        out.push_str("...");
+    }
+    let shift = if shown_from > 0 { 3 } else { 0 };
     let mut carets = "^".repeat(width);
     if long_span {
         carets.push_str("...");
     }
     Snippet {
-        text,
-        caret_column: caret_start.saturating_sub(from) + shift,
+        text: out,
+        caret_column: caret_start.saturating_sub(shown_from) + shift,
         carets,
+    }
+}
+
+/// Terminal columns of `c` as shown: four for a tab, its escape's length for an invisible
+/// character, else its Unicode width (at least one).
+fn cell_width(c: char) -> usize {
+    if c == '\t' {
+        4
+    } else if needs_escape(c) {
+        c.escape_default().count()
+    } else {
+        c.width().unwrap_or(1).max(1)
+    }
+}
+
+fn push_cell(out: &mut String, c: char) {
+    if c == '\t' {
+        out.push_str("    ");
+    } else if needs_escape(c) {
+        out.extend(c.escape_default());
+    } else {
+        out.push(c);
     }
 }
 
@@ -348,6 +384,29 @@ mod tests {
         assert_eq!(shown[s.caret_column], line.chars().nth(19_999_999).unwrap());
         let whole = snippet(&line, 1, line.len());
         assert_eq!(whole.carets.len(), MAX_CARETS + 3);
+    }
+
+    #[test]
+    fn carets_line_up_after_wide_cells_in_a_long_line() {
+        for filler in ["\t", "\u{0}", "\u{7c73}", "a"] {
+            let line = format!("k = [{}\"bad\"]", filler.repeat(2_000));
+            let column = line.chars().position(|c| c == '"').unwrap() + 1;
+            let s = snippet(&line, column, 5);
+            // the characters of the text from the caret's column on
+            let mut col = 0;
+            let shown: String = s
+                .text
+                .chars()
+                .skip_while(|c| {
+                    let before = col < s.caret_column;
+                    col += c.width().unwrap_or(1);
+                    before
+                })
+                .take(5)
+                .collect();
+            assert_eq!(shown, "\"bad\"", "{filler:?}: {:?}", s.text);
+            assert!(s.text.len() <= 4 * SNIPPET_WIDTH, "{filler:?}");
+        }
     }
 
     #[test]

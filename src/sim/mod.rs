@@ -30,6 +30,10 @@ use crate::cli::Failure;
 use scenario::{load_scenarios, RawExperiment, Scenario};
 use trace::Trace;
 
+/// The most samples `fcm simulate` records over all the experiments it runs (each one is
+/// also bounded by its `max_samples`): the traces are held until the figures are drawn.
+pub const MAX_TOTAL_SAMPLES: u64 = 4_000_000;
+
 /// Arguments of `fcm simulate`.
 #[derive(Debug, clap::Args)]
 pub struct SimulateArgs {
@@ -66,9 +70,10 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "N", conflicts_with = "output_rate")]
     pub every: Option<u64>,
     /// Rate of the recorded samples: CSV rows and figures (the summary's metrics always
-    /// cover every sample).
-    #[arg(long, default_value = "1 kHz")]
-    pub output_rate: String,
+    /// cover every sample). Default: the scenario's `output_rate` (1 kHz in
+    /// models/scenarios.toml), else every sample.
+    #[arg(long)]
+    pub output_rate: Option<String>,
 }
 
 impl SimulateArgs {
@@ -82,10 +87,7 @@ impl SimulateArgs {
             duration: cli(&self.duration),
             control: self.continuous.then(|| "continuous".into()),
             output_every: self.every.map(Into::into),
-            output_rate: self
-                .every
-                .is_none()
-                .then(|| self.output_rate.as_str().into()),
+            output_rate: cli(&self.output_rate),
             ..RawExperiment::default()
         }
     }
@@ -93,7 +95,10 @@ impl SimulateArgs {
 
 /// Runs the selected experiments, on one thread each; the traces in scenario order.
 pub fn run_all(scenarios: &[Scenario], show_progress: bool) -> Result<Vec<Trace>, Failure> {
-    let total: u64 = scenarios.iter().map(Scenario::samples).sum();
+    let total: u64 = scenarios
+        .iter()
+        .map(Scenario::samples)
+        .fold(0, u64::saturating_add);
     let bar = if show_progress {
         let b = indicatif::ProgressBar::new(total);
         if let Ok(style) = indicatif::ProgressStyle::with_template(
@@ -105,29 +110,34 @@ pub fn run_all(scenarios: &[Scenario], show_progress: bool) -> Result<Vec<Trace>
     } else {
         indicatif::ProgressBar::hidden()
     };
-    let results: Vec<Result<Trace, Failure>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = scenarios
-            .iter()
-            .map(|s| {
-                let bar = bar.clone();
-                scope.spawn(move || {
-                    let mut done = 0;
-                    s.run(|k| {
-                        bar.inc(k - done);
-                        done = k;
+    // One thread per experiment, at most as many at once as there are cores.
+    let cores = std::thread::available_parallelism().map_or(2, |n| n.get());
+    let mut results: Vec<Result<Trace, Failure>> = Vec::with_capacity(scenarios.len());
+    for batch in scenarios.chunks(cores.max(1)) {
+        results.extend(std::thread::scope(|scope| {
+            let handles: Vec<_> = batch
+                .iter()
+                .map(|s| {
+                    let bar = bar.clone();
+                    scope.spawn(move || {
+                        let mut done = 0;
+                        s.run(|k| {
+                            bar.inc(k - done);
+                            done = k;
+                        })
+                        .map_err(|e| Failure(format!("experiment `{}`: {e}", s.name)))
                     })
-                    .map_err(|e| Failure(format!("experiment `{}`: {e}", s.name)))
                 })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| {
-                h.join()
-                    .unwrap_or_else(|_| Err(Failure("a simulation thread panicked".into())))
-            })
-            .collect()
-    });
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| {
+                    h.join()
+                        .unwrap_or_else(|_| Err(Failure("a simulation thread panicked".into())))
+                })
+                .collect::<Vec<_>>()
+        }));
+    }
     bar.finish_and_clear();
     results.into_iter().collect()
 }
@@ -148,6 +158,19 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
             }
         }
         scenarios.retain(|s| args.experiments.contains(&s.name));
+    }
+    // Every trace is held until the figures are drawn: bound them together too.
+    let recorded: u64 = scenarios
+        .iter()
+        .map(|s| s.samples() / s.settings.record_every.max(1) as u64 + 1)
+        .fold(0, u64::saturating_add);
+    if recorded > MAX_TOTAL_SAMPLES {
+        return Err(Failure(format!(
+            "error: the {} selected experiments record {recorded} samples together; at most \
+             {MAX_TOTAL_SAMPLES} are held at once (about 2 GB)\n = help: select fewer with \
+             --experiment, shorten them (--duration) or lower --output-rate",
+            scenarios.len()
+        )));
     }
     let traces = run_all(&scenarios, std::io::stderr().is_terminal())?;
 

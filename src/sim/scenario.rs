@@ -221,7 +221,7 @@ impl Scenario {
     /// Number of control samples the run simulates (it records every
     /// `settings.record_every`-th).
     pub fn samples(&self) -> u64 {
-        (self.settings.duration * self.settings.sampling.rate()).round() as u64 + 1
+        ((self.settings.duration * self.settings.sampling.rate()).round() as u64).saturating_add(1)
     }
 }
 
@@ -330,10 +330,16 @@ pub struct RawSinusoid {
 }
 
 impl RawExperiment {
-    /// `self` with every field that `over` sets replaced by `over`'s.
+    /// `self` with every field that `over` sets replaced by `over`'s. `output_rate` and
+    /// `output_every` say one thing two ways: a layer that sets either replaces both.
     pub fn overridden_by(&self, over: &RawExperiment) -> RawExperiment {
+        let mut below = self.clone();
+        if over.output_rate.is_some() || over.output_every.is_some() {
+            below.output_rate = None;
+            below.output_every = None;
+        }
         macro_rules! pick {
-            ($($f:ident),*) => { RawExperiment { $($f: over.$f.clone().or_else(|| self.$f.clone())),* } };
+            ($($f:ident),*) => { RawExperiment { $($f: over.$f.clone().or_else(|| below.$f.clone())),* } };
         }
         pick!(
             name,
@@ -520,7 +526,11 @@ impl Origin<'_> {
                 line: 0,
                 column: 0,
                 span: None,
-                field: format!("--{}", field.replace('_', "-")),
+                field: match field {
+                    "control" => "--continuous".to_string(),
+                    "output_every" => "--every".to_string(),
+                    f => format!("--{}", f.replace('_', "-")),
+                },
                 message,
                 source_text: None,
             },
@@ -556,7 +566,12 @@ pub fn resolve(
     let err = |s: &Option<Range<usize>>, field: &str, msg: String| -> ScenarioError {
         origin.error(s.as_ref(), field, msg)
     };
-    let at = |x: &Field<String>| x.as_ref().and_then(|s| s.span.clone());
+    // Where a value was set: its span in the file, `None` on the command line, and the
+    // experiment's header when it was not set at all (a built-in default).
+    let at = |x: &Field<String>| match x {
+        Some(s) => s.span.clone(),
+        None => table.clone(),
+    };
 
     let Some(name_setting) = raw.name.as_ref() else {
         return Err(err(
@@ -626,11 +641,17 @@ pub fn resolve(
         },
         |s| s.value,
     );
-    if !(nominal_scale.is_finite() && nominal_scale > 0.0) {
+    if !(nominal_scale.is_finite() && nominal_scale > 0.0 && nominal_scale <= 100.0) {
         return Err(err(
-            &raw.nominal_scale.as_ref().and_then(|s| s.span.clone()),
+            &raw.nominal_scale
+                .as_ref()
+                .map_or(table.clone(), |s| s.span.clone()),
             "nominal_scale",
-            format!("must be positive, got {nominal_scale}"),
+            format!(
+                "must be positive and at most 100 (a factor on the true masses and inertias), \
+                 got {}",
+                g(nominal_scale)
+            ),
         ));
     }
     let control = model.control.as_ref();
@@ -775,6 +796,7 @@ pub fn resolve(
         // Point at the one that is further from the default (10 s, 10 kHz).
         let blame_duration = raw.control_rate.is_none()
             || (raw.duration.is_some() && duration / 10.0 >= rate / 10_000.0);
+        // (an output setting written in the file is blamed by name in the help)
         let (span, field) = if blame_duration {
             (at(&raw.duration), "duration")
         } else {
@@ -818,7 +840,10 @@ pub fn resolve(
     let integrator = match text(&raw.integrator) {
         None | Some("rk4") => {
             let substeps = raw.substeps.as_ref().map_or(1, |s| s.value);
-            let span = raw.substeps.as_ref().and_then(|s| s.span.clone());
+            let span = raw
+                .substeps
+                .as_ref()
+                .map_or(table.clone(), |s| s.span.clone());
             if substeps == 0 {
                 return Err(err(&span, "substeps", "must be at least 1".into()));
             }
@@ -847,8 +872,8 @@ pub fn resolve(
                 max_steps,
                 ..Dopri5Options::default()
             };
-            let rspan = raw.rtol.as_ref().and_then(|s| s.span.clone());
-            let aspan = raw.atol.as_ref().and_then(|s| s.span.clone());
+            let rspan = raw.rtol.as_ref().map_or(table.clone(), |s| s.span.clone());
+            let aspan = raw.atol.as_ref().map_or(table.clone(), |s| s.span.clone());
             if !(o.rtol.is_finite() && o.rtol >= MIN_RTOL) {
                 return Err(err(
                     &rspan,
@@ -867,9 +892,40 @@ pub fn resolve(
                     format!("atol must be positive, got {}", g(o.atol)),
                 ));
             }
+            // At least one step per control period, and per max_step.
+            let periods = samples - 1.0;
+            if periods > max_steps as f64 {
+                return Err(err(
+                    &at(&raw.duration),
+                    "duration",
+                    format!(
+                        "{} control periods need at least as many Dormand-Prince steps; at \
+                         most {max_steps} are taken (about a minute of CPU)\nhelp: shorten the \
+                         run, or raise the limit with `max_steps = N` (N >= {})",
+                        g(periods),
+                        g(periods)
+                    ),
+                ));
+            }
             if let Some(m) = &raw.max_step {
                 o.max_step = parse_si(&m.value, Dimension::TIME, "0.1 ms")
                     .map_err(|e| err(&m.span, "max_step", e))?;
+                let steps = (duration / o.max_step).ceil();
+                if o.max_step > 0.0 && steps > max_steps as f64 {
+                    return Err(err(
+                        &m.span,
+                        "max_step",
+                        format!(
+                            "a largest step of {} s over {} s is at least {} steps; at most \
+                             {max_steps} are taken\nhelp: raise max_step, or the limit with \
+                             `max_steps = N` (N >= {})",
+                            g(o.max_step),
+                            g(duration),
+                            g(steps),
+                            g(steps)
+                        ),
+                    ));
+                }
                 if o.max_step <= 0.0 {
                     return Err(err(
                         &m.span,
@@ -939,6 +995,20 @@ pub fn resolve(
                     }
                 };
                 let amplitude = angle(&s.amplitude, "amplitude")?;
+                // A trajectory that leaves every joint range by orders of magnitude is a
+                // typo; its accelerations would also overflow the dynamics.
+                for (x, f, v) in [
+                    (&s.amplitude, "amplitude", amplitude),
+                    (&s.offset, "offset", angle(&s.offset, "offset")?),
+                ] {
+                    if v.abs() > 1e3 {
+                        return Err(err(
+                            &x.as_ref().and_then(|t| t.span.clone()),
+                            &format!("trajectory[{j}].{f}"),
+                            format!("{} rad is out of range: at most 1000 rad", g(v)),
+                        ));
+                    }
+                }
                 let frequency = match &s.frequency {
                     None => 0.0,
                     Some(t) => {
