@@ -1,4 +1,6 @@
-//! One 10 s experiment (SMC with the jet) and the four paper experiments, at 10 kHz.
+//! One 10 s experiment (SMC with the jet) and the four paper experiments, at 10 kHz,
+//! recording at models/scenarios.toml's 1 kHz output rate; and the same experiment
+//! recording every 10 kHz sample (as before the output rate existed), as the baseline.
 
 use std::hint::black_box;
 use std::path::Path;
@@ -24,6 +26,11 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10);
     g.bench_function("smc_jet 10 s at 10 kHz", |b| {
         b.iter(|| black_box(smc_jet.run(|_| {}).unwrap()))
+    });
+    let mut every_sample = smc_jet.clone();
+    every_sample.settings.record_every = 1;
+    g.bench_function("smc_jet 10 s at 10 kHz, recording every sample", |b| {
+        b.iter(|| black_box(every_sample.run(|_| {}).unwrap()))
     });
     g.bench_function("four paper experiments, 10 s at 10 kHz, one thread", |b| {
         b.iter(|| {
