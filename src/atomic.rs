@@ -4,8 +4,9 @@
 //! complete, never cut short.
 //!
 //! The temporary file is hidden and named after the target and the process
-//! (`.summary.md.1234.tmp.md`, keeping the extension, which some encoders read); an
-//! interrupted run can leave one behind, never in place of a real output.
+//! (`.summary.md.1234.tmp.md`, keeping the extension, which some encoders read). An
+//! interrupted run can leave one behind, never in place of a real output; the next run into
+//! that folder removes it ([`remove_stale_temps`]).
 
 use std::io;
 use std::path::{Path, PathBuf};
@@ -42,6 +43,42 @@ pub fn write(path: &Path, contents: impl AsRef<[u8]>) -> io::Result<()> {
     replace_with(path, |tmp| std::fs::write(tmp, contents.as_ref()))
 }
 
+/// Removes the temporary files that interrupted runs left in `dir`: those named like
+/// [`temp_path`]'s whose process no longer runs (checked in `/proc`; where there is no
+/// `/proc`, nothing is removed). Returns how many were removed.
+pub fn remove_stale_temps(dir: &Path) -> usize {
+    if !Path::new("/proc/self").exists() {
+        return 0;
+    }
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return 0;
+    };
+    let mut removed = 0;
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(pid) = temp_owner(&name) else {
+            continue;
+        };
+        let alive = pid == std::process::id() || Path::new(&format!("/proc/{pid}")).exists();
+        if !alive && std::fs::remove_file(e.path()).is_ok() {
+            removed += 1;
+        }
+    }
+    removed
+}
+
+/// The process id in a name made by [`temp_path`] (`.{name}.{pid}.tmp{.ext}`).
+fn temp_owner(file_name: &str) -> Option<u32> {
+    let rest = file_name.strip_prefix('.')?;
+    let at = rest.rfind(".tmp")?;
+    let (head, tail) = rest.split_at(at);
+    if !(tail == ".tmp" || tail.starts_with(".tmp.")) {
+        return None;
+    }
+    let dot = head.rfind('.')?;
+    head[dot + 1..].parse().ok()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -62,6 +99,18 @@ mod tests {
         write(&path, "new").unwrap();
         assert_eq!(std::fs::read_to_string(&path).unwrap(), "new");
         assert_eq!(temp_path(&path).extension().unwrap(), "csv");
+        // a leftover of a process that is gone is removed; ours and real outputs are not
+        let name = temp_path(&path)
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
+        assert_eq!(temp_owner(&name), Some(std::process::id()));
+        let gone = dir.join(".a.csv.4000000000.tmp.csv");
+        std::fs::write(&gone, "half").unwrap();
+        std::fs::write(temp_path(&path), "ours").unwrap();
+        assert_eq!(remove_stale_temps(&dir), 1);
+        assert!(!gone.exists() && temp_path(&path).exists() && path.exists());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

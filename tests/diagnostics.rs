@@ -256,8 +256,9 @@ fn cli_renders_the_same_diagnostic() {
     assert_eq!(stderr.trim_end(), expected.trim_end());
 }
 
-/// The corpus of malformed scenario files under `tests/bad_scenarios/` (next to a copy of
-/// the cannon's model, `fcm.toml`, that they simulate): each is rejected before anything
+/// The corpus of malformed scenario files under `tests/bad_scenarios/` (next to
+/// `fcm.toml`, a link to the user's `models/fcm.toml`, which is what the binary is built
+/// from: the simulator refuses a model file with other dynamics): each is rejected before anything
 /// runs, located like a model file's errors, and snapshotted.
 #[test]
 fn every_bad_scenario_is_diagnosed() {

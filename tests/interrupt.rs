@@ -137,6 +137,15 @@ fn interrupted_runs_leave_old_or_complete_new_files() {
         }
     }
     println!("{}", outcomes.join("\n"));
+    // A complete run afterwards removes what the killed ones left behind.
+    let dir = base.join("run");
+    assert!(simulate(&dir, "2 s").status().unwrap().success());
+    let left: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(left.is_empty(), "temporary files left behind: {left:?}");
     // The moments must have hit the writing phase at least once, or the test proved little.
     assert!(
         mid_write > 0,

@@ -645,3 +645,38 @@ fn output_settings_layer_as_documented() {
     assert!(layered.output_every.is_none());
     assert_eq!(layered.output_rate.unwrap().value, "2 kHz");
 }
+
+/// The simulator integrates the compiled-in model: a scenario naming a model file with
+/// other dynamics (here a heavier nozzle) is refused, not silently simulated with the
+/// compiled-in masses.
+#[test]
+fn a_model_file_with_other_dynamics_is_refused() {
+    let dir = std::env::temp_dir().join(format!("fcm-heavy-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let user = fcm_test_models::user_model();
+    let text = std::fs::read_to_string(&user).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let mass = lines
+        .iter()
+        .rposition(|l| l.trim_start().starts_with("mass = "))
+        .expect("a mass line");
+    lines[mass] = "mass = \"123 kg\"".to_string();
+    std::fs::write(dir.join("heavy.toml"), lines.join("\n")).unwrap();
+    std::fs::write(
+        dir.join("s.toml"),
+        "[[experiment]]\nname = \"a\"\nmodel = \"heavy.toml\"\n",
+    )
+    .unwrap();
+    let e = load_scenarios(&dir.join("s.toml"), &RawExperiment::default()).unwrap_err();
+    let shown = e.to_string();
+    assert!(shown.contains("describes other dynamics"), "{shown}");
+    assert_eq!(
+        (e.0.line, e.0.field.as_str()),
+        (3, "experiment[0].model"),
+        "{shown}"
+    );
+    // the same file unchanged is accepted
+    std::fs::write(dir.join("heavy.toml"), &text).unwrap();
+    assert!(load_scenarios(&dir.join("s.toml"), &RawExperiment::default()).is_ok());
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -177,6 +177,7 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
     let out = &args.out;
     std::fs::create_dir_all(out)
         .map_err(|e| Failure(format!("cannot create {}: {e}", out.display())))?;
+    crate::atomic::remove_stale_temps(out);
     let mut written = Vec::new();
     for (s, trace) in scenarios.iter().zip(&traces) {
         // the trace holds the recorded samples only (every `output_every`-th)

@@ -534,7 +534,7 @@ pub fn summary_markdown(traces: &[Trace]) -> String {
 
     out.push_str("\n## Notes\n\n");
     out.push_str(
-        "The paper's sentences, verbatim from its PDF conversion (`paper/fcm-paper.txt`).\n\n",
+        "The paper's sentences, verbatim from its PDF conversion (`../shared/paper/fcm-paper.txt`).\n\n",
     );
     for (key, text) in NOTES {
         let _ = writeln!(out, "- [{key}] \"{text}\"");
