@@ -551,15 +551,6 @@ fn example(dim: Dimension) -> &'static str {
     }
 }
 
-/// A number for messages: plain when short, in exponent form when tiny or huge.
-fn short(x: f64) -> String {
-    if x == 0.0 || (1e-4..1e15).contains(&x.abs()) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
-}
-
 /// 1-based line and column (in characters) of a byte offset, and the text of that line.
 fn locate(src: &str, offset: usize) -> (usize, usize, String) {
     let mut offset = offset.min(src.len());
@@ -715,6 +706,22 @@ impl Loader<'_> {
                 v.span(),
                 field,
                 format!("expected true or false, found {}", type_name(other)),
+            )),
+        }
+    }
+
+    /// An optional plain integer `>= 1` (a limit such as `max_joints`).
+    fn positive_integer(&self, t: &Tbl<'_, '_>, key: &str) -> Result<Option<i128>> {
+        let Some((v, f)) = self.optional(t, key) else {
+            return Ok(None);
+        };
+        let n = self.plain_number(v, &f)?;
+        match n.as_integer() {
+            Some(k) if k >= 1 => Ok(Some(k)),
+            _ => Err(self.error(
+                v.span(),
+                &f,
+                format!("{key} must be a positive integer, found {n}"),
             )),
         }
     }
@@ -980,40 +987,18 @@ impl Loader<'_> {
                 "accept_singular_mass_matrix",
             ],
         )?;
-        let max_work = match self.optional(&mt, "max_derivation_work") {
-            Some((v, f)) => {
-                let n = self.plain_number(v, &f)?;
-                match n.as_integer() {
-                    Some(k) if k >= 1 => u64::try_from(k).unwrap_or(u64::MAX),
-                    _ => {
-                        return Err(self.error(
-                            v.span(),
-                            &f,
-                            format!("max_derivation_work must be a positive integer, found {n}"),
-                        ))
-                    }
-                }
-            }
-            None => fcm_symbolic::MAX_WORK,
-        };
+        let max_work = self
+            .positive_integer(&mt, "max_derivation_work")?
+            .map_or(fcm_symbolic::MAX_WORK, |k| {
+                u64::try_from(k).unwrap_or(u64::MAX)
+            });
         self.max_work = max_work;
         self.site = Some(self.error(mt.span.clone(), "model", ""));
-        let max_joints = match self.optional(&mt, "max_joints") {
-            Some((v, f)) => {
-                let n = self.plain_number(v, &f)?;
-                match n.as_integer() {
-                    Some(k) if k >= 1 => usize::try_from(k).unwrap_or(usize::MAX),
-                    _ => {
-                        return Err(self.error(
-                            v.span(),
-                            &f,
-                            format!("max_joints must be a positive integer, found {n}"),
-                        ))
-                    }
-                }
-            }
-            None => self.options.max_joints,
-        };
+        let max_joints = self
+            .positive_integer(&mt, "max_joints")?
+            .map_or(self.options.max_joints, |k| {
+                usize::try_from(k).unwrap_or(usize::MAX)
+            });
         let accept_singular = self.flag(&mt, "accept_singular_mass_matrix")?;
         let (v, f) = self.required(&mt, "name")?;
         let name = self.name(v, &f)?;
@@ -1349,7 +1334,7 @@ impl Loader<'_> {
                     format!(
                         "{name} = {} kg m^2 is negative; a moment of inertia about an axis \
                          is never negative",
-                        short(inertia[k][k].to_f64())
+                        units::format_short(inertia[k][k].to_f64())
                     ),
                 ));
             }

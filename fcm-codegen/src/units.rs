@@ -235,6 +235,16 @@ impl Quantity {
     }
 }
 
+/// A number for messages: plain when short (`0.026`, `10000`), in exponent form when tiny
+/// or huge (`1e-15`, `1e306`).
+pub fn format_short(x: f64) -> String {
+    if x == 0.0 || (1e-4..1e15).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 /// Why a quantity could not be parsed.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum UnitError {

@@ -135,4 +135,14 @@ impl Chain {
     pub fn dof(&self) -> usize {
         self.joints.len()
     }
+
+    /// Number of constant angles (twists and joint offsets) that are not multiples of 90
+    /// degrees: each makes the derivation's expansions larger.
+    pub fn oblique_angles(&self) -> usize {
+        self.joints
+            .iter()
+            .flat_map(|j| [j.alpha, j.theta])
+            .filter(|a| !a.cos_sin().0.is_exact())
+            .count()
+    }
 }

@@ -56,13 +56,7 @@ impl Method {
                 // pair of atoms to every expansion; beyond one of them the expanded forms
                 // swell (a 3-joint arm with generic twists: 7,400 multiplications and 2.7 s
                 // against 400 and 0.2 s recursively).
-                let inexact = chain
-                    .joints
-                    .iter()
-                    .flat_map(|j| [j.alpha, j.theta])
-                    .filter(|a| !a.cos_sin().0.is_exact())
-                    .count();
-                if chain.dof() <= 4 && inexact <= 1 {
+                if chain.dof() <= 4 && chain.oblique_angles() <= 1 {
                     Method::Lagrangian
                 } else {
                     Method::Recursive
@@ -360,12 +354,7 @@ pub fn try_derive(
         return Err(DerivationTooLarge {
             max_work: options.max_work,
             joints: chain.dof(),
-            oblique_angles: chain
-                .joints
-                .iter()
-                .flat_map(|j| [j.alpha, j.theta])
-                .filter(|a| !a.cos_sin().0.is_exact())
-                .count(),
+            oblique_angles: chain.oblique_angles(),
         });
     }
     Ok(d)

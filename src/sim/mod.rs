@@ -162,7 +162,7 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
     // Every trace is held until the figures are drawn: bound them together too.
     let recorded: u64 = scenarios
         .iter()
-        .map(|s| s.samples() / s.settings.record_every.max(1) as u64 + 1)
+        .map(Scenario::recorded_samples)
         .fold(0, u64::saturating_add);
     if recorded > MAX_TOTAL_SAMPLES {
         return Err(Failure(format!(

@@ -223,6 +223,11 @@ impl Scenario {
     pub fn samples(&self) -> u64 {
         ((self.settings.duration * self.settings.sampling.rate()).round() as u64).saturating_add(1)
     }
+
+    /// Number of samples the run records (`k = 0, N, 2N, ...` of [`Scenario::samples`]).
+    pub fn recorded_samples(&self) -> u64 {
+        (self.samples() - 1) / self.settings.record_every.max(1) as u64 + 1
+    }
 }
 
 fn missing(name: &str, table: &str) -> simulate::SimError {
@@ -539,14 +544,7 @@ fn differs_from_compiled_in(m: &fcm_codegen::model::Model) -> Option<String> {
     }
 }
 
-/// A number for messages: plain when short, in exponent form when huge or tiny.
-fn g(x: f64) -> String {
-    if x == 0.0 || (1e-4..1e15).contains(&x.abs()) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
-}
+use fcm_codegen::units::format_short as g;
 
 fn text(x: &Field<String>) -> Option<&str> {
     x.as_ref().map(|s| s.value.as_str())
