@@ -16,7 +16,7 @@ fn compile(c: &mut Criterion) {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(file);
         g.bench_function(name, |b| {
             b.iter(|| {
-                let model = fcm_codegen::model::load_model(&path).expect("model loads");
+                let model = fcm_model::load_model(&path).expect("model loads");
                 fcm_codegen::generate_model(&model, name)
                     .expect("derives")
                     .code

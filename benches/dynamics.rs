@@ -35,7 +35,7 @@ fn states<const N: usize>(seed: u64) -> Vec<([f64; N], [f64; N], [f64; N])> {
 
 fn reference_model(file: &str) -> RefModel {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(file);
-    let model = fcm_codegen::model::load_model(&path).expect("model loads");
+    let model = fcm_model::load_model(&path).expect("model loads");
     RefModel::new(&model.chain)
 }
 

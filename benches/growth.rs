@@ -10,9 +10,8 @@ use std::time::Instant;
 
 use fcm_codegen::emit::OpCounts;
 use fcm_codegen::generate::{generate, ModuleInfo};
-use fcm_symbolic::{
-    derive, Angle, Chain, Convention, DeriveOptions, Joint, JointKind, Link, Method, Number, Tool,
-};
+use fcm_dynamics::{derive, DeriveOptions, Method};
+use fcm_model::{Angle, Chain, Convention, Joint, JointKind, Link, Number, Tool};
 
 fn num(x: &str) -> Number {
     Number::parse_decimal(x).expect("decimal")
@@ -183,7 +182,7 @@ fn plot(series: &Series) -> Result<(), Box<dyn std::error::Error>> {
     use plotters::prelude::*;
     use plotters::style::{register_font, FontStyle};
     // the figures' font (fcm simulate's), so that text is measured the same on every machine
-    const FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+    const FONT: &[u8] = include_bytes!("../fcm-sim/assets/fonts/DejaVuSans.ttf");
     register_font("sans-serif", FontStyle::Normal, FONT).map_err(|_| "font")?;
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/growth.svg");
     let root = SVGBackend::new(&path, (960, 420)).into_drawing_area();

@@ -6,7 +6,7 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use fcm::sim::scenario::{load_scenarios, RawExperiment, Scenario};
+use fcm_sim::scenario::{load_scenarios, RawExperiment, Scenario};
 
 fn scenarios() -> Vec<Scenario> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/scenarios.toml");

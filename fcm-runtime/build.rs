@@ -15,7 +15,7 @@ fn main() {
         Ok(compiled) => {
             // The same rendering as the CLI's, one cargo warning line per line.
             for w in &compiled.warnings {
-                for line in fcm_codegen::diagnostic::render_warning(w).lines() {
+                for line in fcm_codegen::render_warning(w).lines() {
                     println!("cargo:warning={line}");
                 }
             }
@@ -23,7 +23,7 @@ fn main() {
         Err(e) => {
             // Cargo shows a failing build script's stderr; the previous output stays as it was.
             // Exit (no panic, so no backtrace) with the located diagnostic.
-            eprint!("{}", fcm_codegen::diagnostic::render_compile_error(&e));
+            eprint!("{}", fcm_codegen::render_compile_error(&e));
             eprintln!("error: fcm could not compile the model {}", model.display());
             std::process::exit(1);
         }

@@ -4,8 +4,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use fcm_codegen::model::{load_model, Model};
-use fcm_symbolic::{DeriveOptions, Parameters};
+use fcm_model::{load_model, Model};
+use fcm_dynamics::{DeriveOptions, Parameters};
 
 use crate::equations::{self, Format};
 use crate::evaluate::evaluate;
@@ -24,7 +24,7 @@ pub struct Cli {
 pub enum Command {
     /// Simulate the paper's experiments (PD and SMC, without and with the jet): CSV, plots,
     /// a summary against the paper's numbers.
-    Simulate(crate::sim::SimulateArgs),
+    Simulate(crate::simulate::SimulateArgs),
     /// Report where the paper's appendix disagrees with the derived equations.
     Errata(crate::errata::ErrataArgs),
     /// Print the derived equations: M(q), C(q, qd), G(q), tau, tool kinematics.
@@ -94,11 +94,11 @@ pub enum MethodArg {
 }
 
 impl MethodArg {
-    fn method(self) -> fcm_symbolic::Method {
+    fn method(self) -> fcm_dynamics::Method {
         match self {
-            MethodArg::Lagrangian => fcm_symbolic::Method::Lagrangian,
-            MethodArg::Recursive => fcm_symbolic::Method::Recursive,
-            MethodArg::Auto => fcm_symbolic::Method::Auto,
+            MethodArg::Lagrangian => fcm_dynamics::Method::Lagrangian,
+            MethodArg::Recursive => fcm_dynamics::Method::Recursive,
+            MethodArg::Auto => fcm_dynamics::Method::Auto,
         }
     }
 }
@@ -108,7 +108,7 @@ impl MethodArg {
 pub struct Failure(pub String);
 
 fn load(path: &Path) -> Result<Model, Failure> {
-    use fcm_codegen::diagnostic::{render_error, render_warning};
+    use fcm_model::{render_error, render_warning};
     let model = load_model(path).map_err(|e| Failure(render_error(&e).trim_end().to_string()))?;
     for w in &model.warnings {
         eprint!("{}", render_warning(w));
@@ -117,10 +117,10 @@ fn load(path: &Path) -> Result<Model, Failure> {
 }
 
 /// Derives within the model's work limit; the error rendered like a loading error.
-fn derive_checked(m: &Model, options: &DeriveOptions) -> Result<fcm_symbolic::Derivation, Failure> {
-    fcm_codegen::derive_model(m, options).map_err(|e| {
+fn derive_checked(m: &Model, options: &DeriveOptions) -> Result<fcm_dynamics::Derivation, Failure> {
+    fcm_dynamics::derive_model(m, options).map_err(|e| {
         Failure(
-            fcm_codegen::diagnostic::render_error(&e)
+            fcm_model::render_error(&e)
                 .trim_end()
                 .to_string(),
         )
@@ -146,7 +146,7 @@ fn state(name: &str, v: Vec<f64>, n: usize) -> Result<Vec<f64>, Failure> {
 /// Runs one command, returning what to print on stdout.
 pub fn run(cli: Cli) -> Result<String, Failure> {
     match cli.command {
-        Command::Simulate(args) => crate::sim::run(args),
+        Command::Simulate(args) => crate::simulate::run(args),
         Command::Errata(args) => crate::errata::run(args),
         Command::Derive {
             model,
@@ -210,7 +210,7 @@ pub fn run(cli: Cli) -> Result<String, Failure> {
             let code = fcm_codegen::generate_model_with(&m, &file_label(&model), &options)
                 .map_err(|e| {
                     Failure(
-                        fcm_codegen::diagnostic::render_compile_error(&e)
+                        fcm_codegen::render_compile_error(&e)
                             .trim_end()
                             .to_string(),
                     )

@@ -16,8 +16,9 @@
 use std::fmt::Write as _;
 
 use fcm_codegen::print::{print_outputs, Factor, Math, Term};
-use fcm_symbolic::simplify::{format_poly, needs_parentheses};
-use fcm_symbolic::{Arena, Derivation, Id, Node, Number, Poly, Simplifier};
+use fcm_symbolic::{format_poly, needs_parentheses};
+use fcm_dynamics::Derivation;
+use fcm_symbolic::{Arena, Id, Node, Number, Poly, Simplifier};
 use serde_json::{json, Map, Value};
 
 /// Output format of `fcm derive`.
@@ -521,7 +522,7 @@ fn latex_poly_terms(arena: &Arena, p: &Poly) -> Vec<String> {
         return vec!["0".to_string()];
     }
     let mut terms: Vec<_> = p.terms().collect();
-    terms.sort_by_key(|(m, _)| std::cmp::Reverse(fcm_symbolic::simplify::degree(m)));
+    terms.sort_by_key(|(m, _)| std::cmp::Reverse(fcm_symbolic::degree(m)));
     let mut out = Vec::new();
     for (i, (m, c)) in terms.into_iter().enumerate() {
         let mut term = latex_sign(i, c.is_negative()).to_string();

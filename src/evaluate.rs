@@ -1,6 +1,7 @@
 //! Numeric evaluation of a run-time derivation at one state (`fcm eval`).
 
-use fcm_symbolic::{Derivation, Id};
+use fcm_dynamics::Derivation;
+use fcm_symbolic::Id;
 use serde::Serialize;
 
 /// The dynamics and tool kinematics at one state, SI units; matrices as arrays of rows.

@@ -123,7 +123,7 @@ fn eval_agrees_with_the_compiled_in_model() {
 #[test]
 fn emit_is_identical_across_processes_and_matches_the_library() {
     let user = user_model();
-    let model = fcm_codegen::model::load_model(std::path::Path::new(&user)).unwrap();
+    let model = fcm_model::load_model(std::path::Path::new(&user)).unwrap();
     let label = fcm_test_models::user_model()
         .file_name()
         .unwrap()

@@ -218,7 +218,7 @@ macro_rules! crosscheck {
                 for (i, joint) in chain.joints.iter().enumerate() {
                     assert_eq!(joint.limits, generated::JOINT_LIMITS[i], "{NAME}: limits of joint {i}");
                     assert_eq!(
-                        joint.kind == fcm_symbolic::JointKind::Revolute,
+                        joint.kind == fcm_model::JointKind::Revolute,
                         generated::JOINT_IS_REVOLUTE[i],
                         "{NAME}: kind of joint {i}"
                     );

@@ -8,8 +8,8 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use fcm_codegen::diagnostic::{render_error, render_warning};
-use fcm_codegen::model::{load_model, parse_model};
+use fcm_model::{render_error, render_warning};
+use fcm_model::{load_model, parse_model};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -70,7 +70,7 @@ fn rule_of(text: &str) -> &str {
 
 /// Loads a corpus file as the CLI would (by its relative path: tests run in the workspace).
 #[allow(clippy::result_large_err)] // a test helper; the loader returns this type
-fn load(name: &str) -> Result<fcm_codegen::model::Model, fcm_codegen::model::ModelError> {
+fn load(name: &str) -> Result<fcm_model::Model, fcm_model::ModelError> {
     load_model(std::path::Path::new(name))
 }
 
@@ -217,11 +217,11 @@ fn warnings_can_be_silenced() {
         "convention = \"standard\"\nmax_joints = 33",
         1,
     );
-    let options = fcm_codegen::model::LoadOptions {
+    let options = fcm_model::LoadOptions {
         check_mass_matrix: false,
         ..Default::default()
     };
-    assert!(fcm_codegen::model::parse_model_with(&text, "long.toml", &options).is_ok());
+    assert!(fcm_model::parse_model_with(&text, "long.toml", &options).is_ok());
 }
 
 #[test]
@@ -262,7 +262,7 @@ fn cli_renders_the_same_diagnostic() {
 /// runs, located like a model file's errors, and snapshotted.
 #[test]
 fn every_bad_scenario_is_diagnosed() {
-    use fcm::sim::scenario::{load_scenarios, RawExperiment};
+    use fcm_sim::scenario::{load_scenarios, RawExperiment};
     let dir = root().join("tests/bad_scenarios");
     let mut files: Vec<String> = std::fs::read_dir(&dir)
         .expect("tests/bad_scenarios")

@@ -5,7 +5,8 @@
 
 use std::path::PathBuf;
 
-use fcm::errata::{aim_ik, analyse, paper_ik, render, run, tip_ik, Analysis, ErrataArgs, Geometry};
+use fcm::errata::{run, ErrataArgs};
+use fcm_paper::errata::{aim_ik, analyse, paper_ik, render, tip_ik, Analysis, Geometry};
 
 fn model() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/models/fcm_paper.toml")

@@ -265,7 +265,7 @@ fn firmware_with_libgcc_soft_float_matches_the_host() {
 /// functions). Compared within the `f32`-vs-`f64` bounds, which are far looser.
 #[test]
 fn host_reference_agrees_with_fcm_simulate() {
-    use fcm::sim::scenario::{load_scenarios, RawExperiment};
+    use fcm_sim::scenario::{load_scenarios, RawExperiment};
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut scenarios = load_scenarios(
         &root.join("models/scenarios.toml"),
@@ -278,8 +278,8 @@ fn host_reference_agrees_with_fcm_simulate() {
         1,
         "no experiment smc_jet in models/scenarios.toml"
     );
-    let traces = fcm::sim::run_all(&scenarios, false).expect("fcm simulate smc_jet");
-    let stats = fcm::sim::summary::joint_stats(&traces[0]);
+    let traces = fcm_sim::run_all(&scenarios, false).expect("fcm simulate smc_jet");
+    let stats = fcm_sim::summary::joint_stats(&traces[0]);
     let s64 = experiment::run::<f64>(FULL_STEPS, &mut ());
     for (i, st) in stats.iter().enumerate() {
         let ours_deg = s64.max_abs_error[i].to_degrees();

@@ -1,5 +1,5 @@
 //! An interrupted `fcm simulate` never leaves a damaged output: every file in the output
-//! folder is either the previous run's or the complete new one (src/atomic.rs).
+//! folder is either the previous run's or the complete new one (fcm-model/src/files.rs).
 //!
 //! A first run writes the "old" outputs (1 s); a reference run the "new" ones (2 s, so
 //! every file differs). Then the 2 s run is started again over a copy of the old outputs

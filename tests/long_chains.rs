@@ -1,5 +1,5 @@
 //! The derivation's cost is bounded by its work limit (`max_derivation_work`, default
-//! `fcm_symbolic::MAX_WORK`), and long, oblique chains within it derive correctly.
+//! `fcm_dynamics::MAX_WORK`), and long, oblique chains within it derive correctly.
 //!
 //! - A 12-joint chain whose every twist (±30°) and joint offset (17°) is oblique, with
 //!   offsets in a and d and full inertia tensors (the worst case for the simplifier: every
@@ -8,8 +8,8 @@
 //! - A 30-joint oblique chain with a small limit is stopped early with a located error,
 //!   after work close to the limit, instead of running for minutes and gigabytes.
 
-use fcm_codegen::model::parse_model;
-use fcm_symbolic::DeriveOptions;
+use fcm_model::parse_model;
+use fcm_dynamics::DeriveOptions;
 
 /// An `n`-joint revolute chain, every constant angle oblique.
 fn oblique(n: usize, extra_model_lines: &str) -> String {
@@ -55,11 +55,11 @@ fn state(n: usize, seed: u64) -> Vec<f64> {
 fn a_12_joint_oblique_chain_derives_within_the_limit_and_is_right() {
     let n = 12;
     let model = parse_model(&oblique(n, ""), "oblique12.toml").unwrap();
-    let d = fcm_codegen::derive_model(&model, &DeriveOptions::default())
-        .unwrap_or_else(|e| panic!("{}", fcm_codegen::diagnostic::render_error(&e)));
+    let d = fcm_dynamics::derive_model(&model, &DeriveOptions::default())
+        .unwrap_or_else(|e| panic!("{}", fcm_model::render_error(&e)));
     let code = fcm_codegen::generate::generate(
         &d,
-        &fcm_codegen::compile::module_info(&model, "oblique12.toml"),
+        &fcm_codegen::module_info(&model, "oblique12.toml"),
     );
     syn::parse_file(&code.code).expect("the generated code parses");
     let reference = fcm_reference::RefModel::new(&model.chain);
@@ -110,8 +110,8 @@ fn a_30_joint_oblique_chain_stops_early_with_a_located_error() {
     let text = oblique(30, &format!("max_derivation_work = {limit}"));
     let model = parse_model(&text, "oblique30.toml").unwrap();
     assert_eq!(model.max_derivation_work, limit);
-    let e = fcm_codegen::derive_model(&model, &DeriveOptions::default()).unwrap_err();
-    let shown = fcm_codegen::diagnostic::render_error(&e);
+    let e = fcm_dynamics::derive_model(&model, &DeriveOptions::default()).unwrap_err();
+    let shown = fcm_model::render_error(&e);
     assert_eq!((e.line, e.field.as_str()), (1, "model"), "{shown}");
     assert!(shown.contains("30-joint chain"), "{shown}");
     assert!(shown.contains("max_derivation_work = 400000"), "{shown}");
@@ -142,7 +142,7 @@ fn the_work_limit_bounds_the_work() {
         max_work,
         ..DeriveOptions::default()
     };
-    assert!(fcm_symbolic::try_derive(&model.chain, &options(fcm_symbolic::MAX_WORK)).is_ok());
-    let e = fcm_symbolic::try_derive(&model.chain, &options(1_000)).unwrap_err();
+    assert!(fcm_dynamics::try_derive(&model.chain, &options(fcm_dynamics::MAX_WORK)).is_ok());
+    let e = fcm_dynamics::try_derive(&model.chain, &options(1_000)).unwrap_err();
     assert_eq!((e.joints, e.oblique_angles, e.max_work), (6, 12, 1_000));
 }

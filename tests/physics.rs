@@ -72,7 +72,8 @@ macro_rules! physics {
             /// The exact statement, in the symbolic derivation the code is generated from.
             #[test]
             fn mdot_minus_two_c_is_symbolically_skew_symmetric() {
-                use fcm_symbolic::{derive, DeriveOptions, Method, Number, Simplifier};
+                use fcm_dynamics::{derive, DeriveOptions, Method};
+                use fcm_symbolic::{Number, Simplifier};
                 let chain = common::chain(NAME);
                 if chain.dof() > 3 {
                     // Long chains are derived recursively, with intermediate quantities kept as

@@ -10,8 +10,9 @@ mod common;
 
 use std::collections::HashMap;
 
-use fcm_symbolic::parse::parse;
-use fcm_symbolic::{Arena, Derivation, Id, VarKind};
+use fcm_symbolic::parse;
+use fcm_dynamics::Derivation;
+use fcm_symbolic::{Arena, Id, VarKind};
 
 /// Random states per formulation.
 const STATES: usize = 12;

@@ -61,7 +61,7 @@ fn emit_is_identical_across_processes_and_threads() {
             let handles: Vec<_> = (0..4)
                 .map(|_| {
                     s.spawn(|| {
-                        let m = fcm_codegen::model::load_model(&path).unwrap();
+                        let m = fcm_model::load_model(&path).unwrap();
                         fcm_codegen::generate_model(&m, &label).unwrap().code
                     })
                 })
@@ -223,8 +223,8 @@ fn build_script_reruns_exactly_when_needed_and_fails_cleanly() {
     let (ok, log) = cargo_build(&target, &model);
     assert!(!ok, "{log}");
     let text = std::fs::read_to_string(&model).unwrap();
-    let err = fcm_codegen::model::parse_model(&text, &model.display().to_string()).unwrap_err();
-    let expected = fcm_codegen::diagnostic::render_error(&err);
+    let err = fcm_model::parse_model(&text, &model.display().to_string()).unwrap_err();
+    let expected = fcm_model::render_error(&err);
     assert!(expected.contains("joints[0].alpha"), "{expected}");
     // cargo indents a build script's stderr; compare line by line.
     for line in expected.lines().filter(|l| !l.trim().is_empty()) {

@@ -4,9 +4,9 @@
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
-use fcm::sim::plot::write_figures;
-use fcm::sim::summary::{joint_stats, ratios, summary_markdown};
-use fcm::sim::trace::Trace;
+use fcm_sim::plot::write_figures;
+use fcm_sim::summary::{joint_stats, ratios, summary_markdown};
+use fcm_sim::trace::Trace;
 
 /// Samples per second and length of the synthetic runs: 10 s at 1 kHz, 10 001 samples (more
 /// than the plots keep, so decimation is exercised).

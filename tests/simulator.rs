@@ -4,13 +4,13 @@
 
 use std::path::Path;
 
-use fcm::sim::integrate::{dopri5, dopri5_step, rk4, Dopri5Options, Dopri5Stats};
-use fcm::sim::jet::{DisturbanceModel, Jet};
-use fcm::sim::scenario::{load_scenarios, ControllerKind, RawExperiment, Scenario};
-use fcm::sim::simulate::{
+use fcm_sim::integrate::{dopri5, dopri5_step, rk4, Dopri5Options, Dopri5Stats};
+use fcm_sim::jet::{DisturbanceModel, Jet};
+use fcm_sim::scenario::{load_scenarios, ControllerKind, RawExperiment, Scenario};
+use fcm_sim::simulate::{
     simulate, Command, Controller, Disturbance, Integrator, Plant, Sampling, Setpoint, Settings,
 };
-use fcm::sim::trace::Trace;
+use fcm_sim::trace::Trace;
 use fcm_runtime::model::{self, DOF, JET_REACTION_FORCE};
 
 fn scenarios_path() -> std::path::PathBuf {
@@ -347,7 +347,7 @@ fn the_paper_jet_reproduces_the_appendix_force_terms() {
     }
     // The simulator's paper jet on the compiled-in model (the user's, with its lengths: the
     // appendix's terms hold for any masses and lengths of the cannon's geometry).
-    let model = fcm_codegen::model::load_model(&fcm_test_models::user_model()).unwrap();
+    let model = fcm_model::load_model(&fcm_test_models::user_model()).unwrap();
     let lengths = (
         model.chain.joints[0].a.to_f64(),
         model.chain.joints[1].a.to_f64(),
@@ -368,7 +368,7 @@ fn the_paper_jet_reproduces_the_appendix_force_terms() {
     }
     // the ramp scales it and reaches full force
     let ramped = Jet {
-        ramp: fcm::sim::jet::Ramp::Smoothstep { time: 0.5 },
+        ramp: fcm_sim::jet::Ramp::Smoothstep { time: 0.5 },
         ..jet
     };
     assert_eq!(ramped.magnitude(0.0), 0.0);
@@ -394,7 +394,7 @@ fn the_shipped_scenarios_are_the_paper_experiments() {
         assert_eq!(e.settings.duration, 10.0);
         assert_eq!(e.settings.sampling, Sampling::ZeroOrderHold(10_000.0));
         assert!(e.settings.torque_limit.is_none() && e.settings.joint_limits.is_none());
-        let sp = fcm::sim::scenario::setpoint(&e.trajectory, 0.3);
+        let sp = fcm_sim::scenario::setpoint(&e.trajectory, 0.3);
         let pi = std::f64::consts::PI;
         assert!((sp.q[0] - 0.1 * (pi * 0.3).sin()).abs() < 1e-15);
         assert!((sp.q[1] - 0.1 * (pi * 0.3).cos()).abs() < 1e-15);
@@ -481,7 +481,7 @@ fn smc_reaches_the_boundary_layer_and_stays_in_it() {
     // the trajectory so that s(0) = lambda e(0) is far outside |s| <= phi.
     let s = shipped(with_duration("1 s"));
     let mut e = find(&s, "smc_robust_jet").clone();
-    let start = fcm::sim::scenario::setpoint(&e.trajectory, 0.0);
+    let start = fcm_sim::scenario::setpoint(&e.trajectory, 0.0);
     e.settings.initial_state = Some([[start.q[0] + 0.05, start.q[1] - 0.05], start.qd]);
     let phi = e.smc.unwrap().phi;
     let trace = e.run(|_| {}).unwrap();
@@ -552,8 +552,8 @@ fn identical_inputs_give_bit_identical_traces() {
         };
         assert_eq!(bits(&a), bits(&b), "{name}");
         assert_eq!(
-            fcm::sim::csv::trace_csv(&a, 10),
-            fcm::sim::csv::trace_csv(&b, 10)
+            fcm_sim::csv::trace_csv(&a, 10),
+            fcm_sim::csv::trace_csv(&b, 10)
         );
     }
     // and the adaptive integrator agrees with RK4 on the cannon
@@ -592,7 +592,7 @@ fn decimated_recording_keeps_every_figure() {
         assert_eq!(row, &full.q[10 * k]);
         assert_eq!(part.tau[k], full.tau[10 * k]);
     }
-    let stats = fcm::sim::summary::joint_stats;
+    let stats = fcm_sim::summary::joint_stats;
     assert_eq!(stats(&part), stats(&full));
     // and the same as computed from the full rows, without the run's metrics
     let mut rows_only = full.clone();

@@ -9,8 +9,8 @@ mod common;
 
 use std::path::PathBuf;
 
-use fcm_codegen::model::load_model;
-use fcm_symbolic::{derive, DeriveOptions, Parameters};
+use fcm_model::load_model;
+use fcm_dynamics::{derive, DeriveOptions, Parameters};
 
 fn settings() -> insta::Settings {
     let dir = std::env::var_os("FCM_SNAPSHOT_DIR").map_or_else(
@@ -45,7 +45,7 @@ fn derived_equations_and_generated_code() {
             f.method
         );
         let text = fcm::equations::text(&d, &header);
-        let info = fcm_codegen::compile::module_info(&f.model, &label(&f.path));
+        let info = fcm_codegen::module_info(&f.model, &label(&f.path));
         let code = fcm_codegen::generate::generate(&d, &info).code;
         // the printed equations grow like the generated code (issue 11: within a small
         // factor; they are 4 to 6 times smaller)

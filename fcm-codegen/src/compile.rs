@@ -1,13 +1,12 @@
 //! The entry point for build scripts: model file in, generated Rust written to `OUT_DIR`.
 
-use std::fs;
 use std::io;
 use std::path::{Path, PathBuf};
 
-use fcm_symbolic::{try_derive, Chain, Derivation, DeriveOptions, JointKind};
+use fcm_dynamics::{derive_model, DeriveOptions};
+use fcm_model::{load_model, Chain, JointKind, Model, ModelError, ModelWarning};
 
 use crate::generate::{generate, GeneratedCode, ModuleInfo};
-use crate::model::{load_model, Model, ModelError, ModelWarning};
 
 /// What can go wrong when compiling a model.
 #[derive(Debug, thiserror::Error)]
@@ -85,8 +84,8 @@ impl Config {
         }
     }
 
-    /// The derivation's formulation (default [`fcm_symbolic::Method::Auto`]).
-    pub fn method(mut self, method: fcm_symbolic::Method) -> Config {
+    /// The derivation's formulation (default [`fcm_dynamics::Method::Auto`]).
+    pub fn method(mut self, method: fcm_dynamics::Method) -> Config {
         self.options.method = method;
         self
     }
@@ -166,23 +165,6 @@ pub fn module_info(model: &Model, source: &str) -> ModuleInfo {
     }
 }
 
-/// Derives a loaded model within its work limit: a chain too long or too oblique to derive
-/// in reasonable time and memory is a located error, not a hang. The limit is the model's
-/// ([`Model::max_derivation_work`], where a user raises it); `options.max_work` is not used.
-pub fn derive_model(model: &Model, options: &DeriveOptions) -> Result<Derivation, Box<ModelError>> {
-    let options = DeriveOptions {
-        max_work: model.max_derivation_work,
-        ..*options
-    };
-    try_derive(&model.chain, &options).map_err(|e| {
-        Box::new(model.chain_error(format!(
-            "{e}\nhelp: docs/performance.md gives the cost of long and oblique chains; if this \
-             one is meant, raise the limit with `max_derivation_work = {}` in [model]",
-            e.max_work.saturating_mul(4)
-        )))
-    })
-}
-
 /// Derives and emits a loaded model; `source` names it in the header.
 pub fn generate_model(model: &Model, source: &str) -> Result<GeneratedCode, Error> {
     generate_model_with(model, source, &DeriveOptions::default())
@@ -198,30 +180,23 @@ pub fn generate_model_with(
     Ok(generate(&d, &module_info(model, source)))
 }
 
-/// Writes `contents` to `path` unless it already holds exactly that; atomically (a
-/// temporary file in the same directory, then a rename), so a reader never sees a partial
-/// file. Returns whether the file changed.
+/// Writes `contents` to `path` unless it already holds exactly that, atomically
+/// ([`fcm_model::files::write_if_changed`]). Returns whether the file changed.
 pub fn write_if_changed(path: &Path, contents: &[u8]) -> Result<bool, Error> {
-    if fs::read(path).is_ok_and(|old| old == contents) {
-        return Ok(false);
-    }
-    let io_err = |source| Error::Io {
+    fcm_model::files::write_if_changed(path, contents).map_err(|source| Error::Io {
         path: path.to_path_buf(),
         source,
-    };
-    let dir = path.parent().unwrap_or(Path::new("."));
-    fs::create_dir_all(dir).map_err(io_err)?;
-    let name = path
-        .file_name()
-        .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    if let Err(e) = fs::write(&tmp, contents) {
-        let _ = fs::remove_file(&tmp);
-        return Err(io_err(e));
+    })
+}
+
+/// Renders any error of [`Config::compile`]: a model error located, as
+/// [`fcm_model::render_error`] does, other errors as one `error: ...` line.
+pub fn render_compile_error(e: &Error) -> String {
+    match e {
+        Error::Model(m) => fcm_model::render_error(m),
+        other => format!(
+            "error: {}\n",
+            fcm_model::diagnostic::visible(&other.to_string(), fcm_model::diagnostic::MAX_MESSAGE_LEN)
+        ),
     }
-    if let Err(e) = fs::rename(&tmp, path) {
-        let _ = fs::remove_file(&tmp);
-        return Err(io_err(e));
-    }
-    Ok(true)
 }

@@ -2,7 +2,8 @@
 
 use std::fmt::Write as _;
 
-use fcm_symbolic::{Derivation, Id};
+use fcm_dynamics::Derivation;
+use fcm_symbolic::Id;
 use quote::quote;
 
 use crate::emit::{emit_function, Arg, Function, OpCounts, Shape};

@@ -1,4 +1,4 @@
-//! fcm-codegen: model file to equations to straight-line, `no_std` Rust.
+//! fcm-codegen: equations to straight-line, `no_std` Rust, and the build-script API.
 //!
 //! A build script compiles a model file into Rust that a `no_std` crate includes:
 //!
@@ -17,23 +17,24 @@
 //! ```
 //! and the crate: `pub mod model { use crate::Real; include!(concat!(env!("OUT_DIR"), "/fcm_model.rs")); }`.
 //!
-//! The pipeline is [`model`] (TOML with units -> [`fcm_symbolic::Chain`]) ->
-//! [`fcm_symbolic::derive`] (equations) -> [`lower`] (common subexpressions) -> [`emit`]
+//! The pipeline is `fcm_model` (TOML with units -> [`fcm_model::Chain`]) ->
+//! `fcm_dynamics` (equations) -> [`lower`] (common subexpressions) -> [`emit`]
 //! (straight-line Rust) -> [`generate`] (module, header, formatting). [`print`] writes the
 //! same programs as equations a person reviews (`fcm derive`), with the same names.
 #![warn(missing_docs)]
+#![forbid(unsafe_code)]
 // The crate docs show a whole `build.rs`, whose `main` is the point.
 #![allow(clippy::needless_doctest_main)]
 
-pub mod compile;
-pub mod diagnostic;
+mod compile;
 pub mod emit;
 pub mod generate;
 pub mod lower;
-pub mod model;
 pub mod print;
-pub mod units;
+
+pub use fcm_model::{render_error, render_warning};
 
 pub use compile::{
-    derive_model, generate_model, generate_model_with, write_if_changed, Compiled, Config, Error,
+    generate_model, generate_model_with, module_info, render_compile_error, write_if_changed,
+    Compiled, Config, Error,
 };

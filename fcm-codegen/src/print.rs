@@ -157,7 +157,7 @@ fn collect_factors<'a>(m: &'a Math, below: bool, t: &mut Term<'a>) {
     }
 }
 
-/// Infix text that [`fcm_symbolic::parse::parse`] reads back: `0.5*c2^2*t3 - (s2 +
+/// Infix text that [`fcm_symbolic::parse`] reads back: `0.5*c2^2*t3 - (s2 +
 /// 0.1)/t4`, the expression's [`Math::terms`].
 impl fmt::Display for Math {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -394,7 +394,7 @@ mod tests {
         ]
         .into();
         let mut eval = |text: &str, env: &std::collections::HashMap<String, f64>| {
-            let e = fcm_symbolic::parse::parse(&mut b, text, &|_| VarKind::Parameter)
+            let e = fcm_symbolic::parse(&mut b, text, &|_| VarKind::Parameter)
                 .unwrap_or_else(|err| panic!("{text}: {err}"));
             b.eval(&[e], &|v| env[b.symbol_name(v)])[0]
         };

@@ -5,8 +5,8 @@
 use std::collections::BTreeSet;
 
 use fcm_codegen::generate::{functions, generate};
-use fcm_codegen::model::{is_valid_name, parse_model};
-use fcm_symbolic::{derive, DeriveOptions};
+use fcm_model::{is_valid_name, parse_model};
+use fcm_dynamics::{derive, DeriveOptions};
 use proptest::prelude::*;
 
 /// A one-joint model with the three names given as TOML string literals.
@@ -101,7 +101,7 @@ proptest! {
             Ok(m) => {
                 prop_assert!(is_valid_name(&model) && is_valid_name(&joint) && is_valid_name(&link));
                 let d = derive(&m.chain, &DeriveOptions::default());
-                let info = fcm_codegen::compile::module_info(&m, "m.toml");
+                let info = fcm_codegen::module_info(&m, "m.toml");
                 let code = generate(&d, &info).code;
                 prop_assert_eq!(items(&code), expected_items());
             }
@@ -113,7 +113,7 @@ proptest! {
     fn the_emitter_escapes_any_text(model in hostile(), joint in hostile(), source in hostile()) {
         let m = parse_model(&model_text("m", "j", "l"), "m.toml").unwrap();
         let d = derive(&m.chain, &DeriveOptions::default());
-        let mut info = fcm_codegen::compile::module_info(&m, &source);
+        let mut info = fcm_codegen::module_info(&m, &source);
         info.model_name = model.clone();
         info.joint_names = vec![joint.clone()];
         let code = generate(&d, &info).code;

@@ -5,7 +5,7 @@
 //! Shares no code with the kinematics and spatial modules.
 
 use crate::model::RefModel;
-use fcm_symbolic::chain::{Convention, JointKind};
+use fcm_model::{Convention, JointKind};
 use nalgebra::DMatrix;
 use std::ops::{Add, Mul, Neg, Sub};
 

@@ -1,7 +1,7 @@
 //! Forward kinematics by literal products of the elementary 4x4 transforms, and the tool.
 
 use crate::model::{RefJoint, RefModel};
-use fcm_symbolic::chain::{Convention, JointKind};
+use fcm_model::{Convention, JointKind};
 use nalgebra::{DMatrix, Matrix3, Matrix4, Vector3};
 
 fn rot_z(c: f64, s: f64) -> Matrix4<f64> {

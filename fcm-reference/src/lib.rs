@@ -1,7 +1,7 @@
 //! fcm-reference: numeric rigid-body dynamics of serial chains on nalgebra, in `f64`.
 //!
 //! This crate is the test oracle (and benchmark baseline) for fcm's symbolic compiler. It reads
-//! only the plain data of a [`Chain`](fcm_symbolic::chain::Chain), converts it to `f64` once
+//! only the plain data of a [`Chain`](fcm_model::Chain), converts it to `f64` once
 //! ([`RefModel::new`]), and shares no algorithm with the symbolic path. As in Pinocchio, the
 //! model is constant data and the algorithms are free functions named after what they compute:
 //!
@@ -22,8 +22,8 @@
 //! A single pendulum: a point mass of 2 kg at 0.5 m along `x_1`, swinging about the
 //! horizontal `z_0` under gravity along `-y`.
 //! ```
-//! use fcm_symbolic::chain::{Angle, Chain, Convention, Joint, JointKind, Link, Tool};
-//! use fcm_symbolic::number::Number;
+//! use fcm_model::{Angle, Chain, Convention, Joint, JointKind, Link, Tool};
+//! use fcm_model::Number;
 //! use fcm_reference::{crba, gravity, rnea, RefModel};
 //!
 //! let zero = Number::ZERO;

@@ -5,7 +5,7 @@
 
 use crate::kinematics::{joint_transform, rotation, translation};
 use crate::model::{RefLink, RefModel};
-use fcm_symbolic::chain::{Convention, JointKind};
+use fcm_model::{Convention, JointKind};
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
 
 fn skew(v: &Vector3<f64>) -> Matrix3<f64> {

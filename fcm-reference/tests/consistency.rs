@@ -2,8 +2,8 @@
 //! a closed form, on random states of a few chains built in code.
 
 use fcm_reference::*;
-use fcm_symbolic::chain::{Angle, Chain, Convention, Joint, JointKind, Link, Tool};
-use fcm_symbolic::number::Number;
+use fcm_model::{Angle, Chain, Convention, Joint, JointKind, Link, Tool};
+use fcm_model::Number;
 use nalgebra::{DMatrix, DVector, Vector3};
 
 const STATES: usize = 200;

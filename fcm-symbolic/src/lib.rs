@@ -1,4 +1,7 @@
-//! fcm-symbolic: a small computer-algebra core and the rigid-body derivation of serial chains.
+//! fcm-symbolic: a small computer-algebra core. A hash-consed expression DAG ([`Arena`],
+//! [`Id`]), polynomials over trigonometric atoms ([`Poly`]), a canonicalising
+//! [`Simplifier`], differentiation, trigonometric expansion and a parser for tests. It
+//! knows nothing of robots, files or Rust.
 //!
 //! ```
 //! use fcm_symbolic::{Arena, Simplifier, VarKind};
@@ -15,20 +18,17 @@
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
 
-pub mod chain;
-pub mod expr;
-pub mod number;
-pub mod parse;
-pub mod poly;
-pub mod rigid_body;
-pub mod simplify;
-pub mod trig;
+mod expr;
+mod parse;
+mod poly;
+mod simplify;
+mod trig;
 
-pub use chain::{Angle, Chain, Convention, Joint, JointKind, Link, Tool};
-pub use expr::{Arena, Id, Node, Var, VarKind};
-pub use number::{Number, Rational};
-pub use poly::Poly;
-pub use rigid_body::{
-    derive, try_derive, Derivation, DerivationTooLarge, DeriveOptions, Method, Parameters, MAX_WORK,
-};
-pub use simplify::Simplifier;
+use fcm_number as number;
+
+pub use expr::{Arena, Display, Id, Node, Var, VarKind};
+pub use fcm_number::{Number, Rational};
+pub use parse::{parse, ParseError, MAX_DEPTH, MAX_EXPONENT};
+pub use poly::{mono_mul, Monomial, Poly, SinPartner};
+pub use simplify::{degree, format_poly, monomial_expr, needs_parentheses, sin_partner, Simplifier};
+pub use trig::{expand_trig, TrigExpander, MAX_MULTIPLE};

@@ -15,7 +15,7 @@
 //! mean something else. The parser never panics; nesting is limited to [`MAX_DEPTH`].
 //!
 //! ```
-//! use fcm_symbolic::{parse::parse, Arena, VarKind};
+//! use fcm_symbolic::{parse, Arena, VarKind};
 //!
 //! let mut a = Arena::new();
 //! let e = parse(&mut a, "m2*(a1 + a2*c(q2))^2 - s(2*q2)/2", &|_| VarKind::Parameter).unwrap();

@@ -7,7 +7,7 @@
 //! atoms, so the simplifier's reduced polynomial decides equality again.
 //!
 //! ```
-//! use fcm_symbolic::{trig::expand_trig, Arena, Number, Simplifier, VarKind};
+//! use fcm_symbolic::{expand_trig, Arena, Number, Simplifier, VarKind};
 //!
 //! let mut a = Arena::new();
 //! let q = a.named("q", VarKind::Position);

@@ -5,7 +5,7 @@
 #![no_main]
 
 use arbitrary::Arbitrary;
-use fcm_symbolic::{try_derive, DeriveOptions};
+use fcm_dynamics::{try_derive, DeriveOptions};
 use libfuzzer_sys::fuzz_target;
 
 #[derive(Arbitrary, Debug)]
@@ -115,10 +115,10 @@ fn model_text(input: &Input) -> String {
 
 fuzz_target!(|input: Input| {
     let text = model_text(&input);
-    let model = match fcm_codegen::model::parse_model(&text, "fuzz.toml") {
+    let model = match fcm_model::parse_model(&text, "fuzz.toml") {
         Ok(m) => m,
         Err(e) => {
-            let _ = fcm_codegen::diagnostic::render_error(&e);
+            let _ = fcm_model::render_error(&e);
             return;
         }
     };
@@ -128,7 +128,7 @@ fuzz_target!(|input: Input| {
     };
     let code = fcm_codegen::generate::generate(
         &d,
-        &fcm_codegen::compile::module_info(&model, "fuzz.toml"),
+        &fcm_codegen::module_info(&model, "fuzz.toml"),
     );
     assert!(code.code.contains("pub const DOF"), "{}", code.code);
     // Finite values inside the joint limits.

@@ -8,10 +8,10 @@ fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
-    match fcm_codegen::model::parse_model(text, "fuzz.toml") {
+    match fcm_model::parse_model(text, "fuzz.toml") {
         Ok(model) => {
             for w in &model.warnings {
-                let _ = fcm_codegen::diagnostic::render_warning(w);
+                let _ = fcm_model::render_warning(w);
             }
         }
         Err(e) => {
@@ -19,7 +19,7 @@ fuzz_target!(|data: &[u8]| {
             if let Some(span) = &e.span {
                 assert!(span.start <= text.len() && span.end <= text.len(), "{e:?}");
             }
-            let rendered = fcm_codegen::diagnostic::render_error(&e);
+            let rendered = fcm_model::render_error(&e);
             assert!(rendered.contains("error"), "{rendered}");
         }
     }

@@ -7,7 +7,7 @@ use std::f64::consts::{PI, TAU};
 use std::path::{Path, PathBuf};
 
 use fcm_reference::RefModel;
-use fcm_symbolic::Chain;
+use fcm_model::Chain;
 use fcm_test_models::Real;
 use nalgebra::{DMatrix, DVector};
 
@@ -162,7 +162,7 @@ pub fn chain(name: &str) -> Chain {
         .find(|(module, _, _)| *module == name)
         .unwrap_or_else(|| panic!("{name} is not in fcm_test_models::MODULES"));
     let path = workspace_path(file);
-    match fcm_codegen::model::load_model(&path) {
+    match fcm_model::load_model(&path) {
         Ok(model) => model.chain,
         Err(e) => panic!("cannot load {}: {e}", path.display()),
     }
@@ -260,18 +260,18 @@ pub struct Formulation {
     /// The model file.
     pub path: PathBuf,
     /// The model.
-    pub model: fcm_codegen::model::Model,
+    pub model: fcm_model::Model,
     /// `Method::Lagrangian` or `Method::Recursive`.
-    pub method: fcm_symbolic::Method,
+    pub method: fcm_dynamics::Method,
 }
 
 /// Every model of the repository (`fcm_test_models::model_files`) in each formulation:
 /// the one `Method::Auto` picks and, if that is Lagrange's, the recursive one too.
 pub fn formulations() -> Vec<Formulation> {
-    use fcm_symbolic::Method;
+    use fcm_dynamics::Method;
     let mut out = Vec::new();
     for (name, path) in fcm_test_models::model_files() {
-        let model = fcm_codegen::model::load_model(&path)
+        let model = fcm_model::load_model(&path)
             .unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()));
         let auto = Method::Auto.resolve(&model.chain);
         if auto == Method::Lagrangian {
@@ -300,10 +300,10 @@ pub fn formulations() -> Vec<Formulation> {
 }
 
 /// The derivation of `f` (numeric parameters).
-pub fn derivation(f: &Formulation) -> fcm_symbolic::Derivation {
-    let options = fcm_symbolic::DeriveOptions {
+pub fn derivation(f: &Formulation) -> fcm_dynamics::Derivation {
+    let options = fcm_dynamics::DeriveOptions {
         method: f.method,
-        ..fcm_symbolic::DeriveOptions::default()
+        ..fcm_dynamics::DeriveOptions::default()
     };
-    fcm_symbolic::derive(&f.model.chain, &options)
+    fcm_dynamics::derive(&f.model.chain, &options)
 }

@@ -15,7 +15,7 @@ fn main() {
         Some(p) => workspace.join("fcm-runtime").join(PathBuf::from(p)),
         None => workspace.join("models/fcm.toml"),
     };
-    use fcm_symbolic::Method::{Auto, Recursive};
+    use fcm_dynamics::Method::{Auto, Recursive};
     let models = [
         ("fcm", user.clone(), Auto),
         (

@@ -27,7 +27,7 @@ use super::summary::{is_smc, joint_count, joint_name, pd_counterpart};
 use super::trace::Trace;
 
 /// The font every figure's text is drawn with.
-const FONT_BYTES: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+const FONT_BYTES: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
 /// The family name the font is registered under (plotters' default family).
 const FONT: &str = "sans-serif";
 /// The most points a plotted series keeps after decimation.
@@ -354,7 +354,7 @@ fn write_figure(figure: &Figure, dir: &Path) -> io::Result<[PathBuf; 2]> {
         let path = path.display().to_string();
         move |e: String| io::Error::other(format!("drawing {path}: {e}"))
     };
-    crate::atomic::replace_with(&png, |tmp| {
+    fcm_model::files::replace_with(&png, |tmp| {
         let root = BitMapBackend::new(tmp, figure.size).into_drawing_area();
         draw_figure(&root, figure).map_err(context(&png))?;
         root.present()
@@ -369,7 +369,7 @@ fn write_figure(figure: &Figure, dir: &Path) -> io::Result<[PathBuf; 2]> {
             .map_err(|e| e.to_string())
             .map_err(context(&svg))?;
     }
-    crate::atomic::write(&svg, text)?;
+    fcm_model::files::write(&svg, text)?;
     Ok([png, svg])
 }
 

@@ -6,7 +6,7 @@
 //! stage loops unroll.
 //!
 //! ```
-//! use fcm::sim::integrate::{dopri5, rk4_step, Dopri5Options, Dopri5Stats};
+//! use fcm_sim::integrate::{dopri5, rk4_step, Dopri5Options, Dopri5Stats};
 //!
 //! // x' = -x, x(0) = 1
 //! let mut f = |_t: f64, x: &[f64; 1]| [-x[0]];

@@ -6,7 +6,7 @@
 //! column and field path (`links[1].inertia.ixx`), and showing the offending line:
 //!
 //! ```
-//! use fcm_codegen::model::parse_model;
+//! use fcm_model::parse_model;
 //!
 //! let text = r#"
 //! [model]
@@ -62,8 +62,9 @@ use core::fmt;
 use std::ops::Range;
 use std::path::Path;
 
-use fcm_symbolic::chain::{Angle, Chain, Convention, Joint, JointKind, Link, Tool};
-use fcm_symbolic::number::Number;
+use fcm_number::Number;
+
+use crate::chain::{Angle, Chain, Convention, Joint, JointKind, Link, Tool};
 use toml::de::{DeTable, DeValue};
 use toml::Spanned;
 
@@ -73,6 +74,12 @@ use crate::units::{self, Dimension, Quantity, UnitError};
 /// quickly with the number of joints; 32 is far beyond any practical serial arm and keeps a
 /// mistyped file from exhausting memory.
 pub const MAX_JOINTS: usize = 32;
+
+/// The default bound on the derivation's simplifier work (`max_derivation_work` in
+/// `[model]`): 2,500,000 polynomial terms, about 30 s and 2.5 GB on a 2-core machine
+/// (derivation and emission). A 12-joint chain with twists and offsets that are not right
+/// angles takes 1.8 million; the PUMA 560 22,000.
+pub const MAX_DERIVATION_WORK: u64 = 2_500_000;
 
 /// Distance of a centre of mass from its link frame origin beyond which the loader warns
 /// (probably a unit mistake such as `m` for `mm`), in metres, whatever the link's extent.
@@ -157,7 +164,7 @@ pub struct Model {
     /// Suspicious but accepted content.
     pub warnings: Vec<ModelWarning>,
     /// The most simplifier work the derivation may take (`max_derivation_work` in
-    /// `[model]`, default [`fcm_symbolic::MAX_WORK`]).
+    /// `[model]`, default [`MAX_DERIVATION_WORK`]).
     pub max_derivation_work: u64,
     /// Where the chain is written (the `[model]` table), for errors found after loading.
     site: Option<ModelError>,
@@ -479,7 +486,7 @@ pub fn parse_model_with(
         file: source_name,
         warnings: Vec::new(),
         options: *options,
-        max_work: fcm_symbolic::MAX_WORK,
+        max_work: MAX_DERIVATION_WORK,
         site: None,
     };
     let root = match DeTable::parse(text) {
@@ -989,7 +996,7 @@ impl Loader<'_> {
         )?;
         let max_work = self
             .positive_integer(&mt, "max_derivation_work")?
-            .map_or(fcm_symbolic::MAX_WORK, |k| {
+            .map_or(MAX_DERIVATION_WORK, |k| {
                 u64::try_from(k).unwrap_or(u64::MAX)
             });
         self.max_work = max_work;

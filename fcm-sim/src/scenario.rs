@@ -54,10 +54,10 @@ use std::collections::BTreeMap;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
-use fcm_codegen::diagnostic::render_error;
-use fcm_codegen::model::{ModelError, MAX_FILE_BYTES};
+use fcm_model::render_error;
+use fcm_model::{ModelError, MAX_FILE_BYTES};
 
-use fcm_codegen::units::{parse_quantity, Dimension};
+use fcm_model::{parse_quantity, Dimension};
 use fcm_runtime::control::{PdGains, SmcGains};
 use fcm_runtime::model::{self, DOF};
 
@@ -474,14 +474,14 @@ pub fn parse_si(text: &str, dimension: Dimension, example: &str) -> Result<f64, 
 
 /// What a scenario resolves against: the model files it names, loaded once.
 #[derive(Debug, Default)]
-pub struct ModelCache(BTreeMap<PathBuf, fcm_codegen::model::Model>);
+pub struct ModelCache(BTreeMap<PathBuf, fcm_model::Model>);
 
 impl ModelCache {
-    fn get(&mut self, path: &Path) -> Result<&fcm_codegen::model::Model, Box<ModelError>> {
+    fn get(&mut self, path: &Path) -> Result<&fcm_model::Model, Box<ModelError>> {
         if !self.0.contains_key(path) {
-            let m = fcm_codegen::model::load_model(path).map_err(Box::new)?;
+            let m = fcm_model::load_model(path).map_err(Box::new)?;
             for w in &m.warnings {
-                eprint!("{}", fcm_codegen::diagnostic::render_warning(w));
+                eprint!("{}", fcm_model::render_warning(w));
             }
             self.0.insert(path.to_path_buf(), m);
         }
@@ -492,9 +492,9 @@ impl ModelCache {
 /// Whether model `m` has other dynamics than the compiled-in model: M, C qd and G of a
 /// run-time derivation of it against the generated code at a few states, within 1e-12
 /// relative. `Some(what differs)` if so.
-fn differs_from_compiled_in(m: &fcm_codegen::model::Model) -> Option<String> {
+fn differs_from_compiled_in(m: &fcm_model::Model) -> Option<String> {
     {
-        let d = match fcm_codegen::derive_model(m, &fcm_symbolic::DeriveOptions::default()) {
+        let d = match fcm_dynamics::derive_model(m, &fcm_dynamics::DeriveOptions::default()) {
             Ok(d) => d,
             Err(e) => return Some(e.message.lines().next().unwrap_or("").to_string()),
         };
@@ -544,7 +544,7 @@ fn differs_from_compiled_in(m: &fcm_codegen::model::Model) -> Option<String> {
     }
 }
 
-use fcm_codegen::units::format_short as g;
+use fcm_model::format_short as g;
 
 fn text(x: &Field<String>) -> Option<&str> {
     x.as_ref().map(|s| s.value.as_str())
@@ -634,7 +634,7 @@ pub fn resolve(
         ));
     };
     let name = name_setting.value.clone();
-    if !fcm_codegen::model::is_valid_name(&name) {
+    if !fcm_model::is_valid_name(&name) {
         let shown: String = name
             .chars()
             .take(64)
@@ -1142,7 +1142,7 @@ pub fn load_scenarios(
     overrides: &RawExperiment,
 ) -> Result<Vec<Scenario>, ScenarioError> {
     let file = path.display().to_string();
-    let text = fcm_codegen::model::read_source(path, "scenario file", MAX_FILE_BYTES)
+    let text = fcm_model::read_source(path, "scenario file", MAX_FILE_BYTES)
         .map_err(|e| ScenarioError(Box::new(e)))?;
     let located = |span: Range<usize>, field: &str, message: String| {
         ScenarioError(Box::new(ModelError::at(&file, &text, span, field, message)))

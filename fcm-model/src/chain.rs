@@ -3,7 +3,7 @@
 //! Nothing here knows about files or units; `fcm-codegen`'s model loader builds a [`Chain`]
 //! from a TOML file, and tests build them directly.
 
-use crate::number::Number;
+use fcm_number::Number;
 
 /// Which Denavit-Hartenberg convention the joint table uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

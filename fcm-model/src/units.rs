@@ -9,11 +9,11 @@
 //! Every unit except `deg` has an exact rational scale to SI, so an exact decimal stays an exact
 //! rational. A degree is `pi/180` rad, which is not rational: instead of multiplying by it, a
 //! [`Quantity`] counts the powers of `deg` it contains in [`Quantity::degree_power`], so that
-//! `"90 deg"` can become an exact [`Angle::Degrees`](fcm_symbolic::chain::Angle::Degrees).
+//! `"90 deg"` can become an exact [`Angle::Degrees`](crate::Angle::Degrees).
 //!
 //! ```
-//! use fcm_codegen::units::{parse_quantity, Dimension};
-//! use fcm_symbolic::number::Number;
+//! use fcm_model::units::{parse_quantity, Dimension};
+//! use fcm_number::Number;
 //!
 //! let q = parse_quantity("275.56 mm").unwrap();
 //! assert_eq!(q.dimension, Dimension::LENGTH);
@@ -23,7 +23,7 @@
 
 use core::fmt;
 
-use fcm_symbolic::number::Number;
+use fcm_number::Number;
 
 /// The exponents of mass, length, time and angle in a physical dimension.
 ///

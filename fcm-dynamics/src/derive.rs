@@ -14,10 +14,8 @@
 
 use std::collections::{BTreeMap, HashMap};
 
-use crate::chain::{Angle, Chain, Convention, JointKind};
-use crate::expr::{Arena, Id, Var, VarKind};
-use crate::number::Number;
-use crate::simplify::Simplifier;
+use fcm_model::{Angle, Chain, Convention, JointKind, Model, ModelError};
+use fcm_symbolic::{Arena, Id, Number, Simplifier, Var, VarKind};
 
 /// How the derivation treats numeric model parameters.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -85,10 +83,9 @@ pub struct DeriveOptions {
     pub max_work: u64,
 }
 
-/// The default [`DeriveOptions::max_work`]: 2,500,000 polynomial terms, about 30 s and
-/// 2.5 GB on a 2-core machine (derivation and emission). A 12-joint chain with twists
-/// and offsets that are not right angles takes 1.8 million; the PUMA 560 22,000.
-pub const MAX_WORK: u64 = 2_500_000;
+/// The default [`DeriveOptions::max_work`], the model file's default
+/// ([`fcm_model::MAX_DERIVATION_WORK`]).
+pub const MAX_WORK: u64 = fcm_model::MAX_DERIVATION_WORK;
 
 impl Default for DeriveOptions {
     fn default() -> DeriveOptions {
@@ -240,7 +237,7 @@ impl Builder {
 
     /// `(cos theta, sin theta, d)` of joint `k` (1-based) with position symbol `q`:
     /// `theta = q + theta_offset` for a revolute joint, `d = q + d_offset` for a prismatic one.
-    fn joint_motion(&mut self, joint: &crate::chain::Joint, k: usize, q: Var) -> (Id, Id, Id) {
+    fn joint_motion(&mut self, joint: &fcm_model::Joint, k: usize, q: Var) -> (Id, Id, Id) {
         let qv = self.ar.var(q);
         let (c0, s0) = self.angle(&format!("theta{k}"), &joint.theta);
         match joint.kind {
@@ -362,6 +359,23 @@ pub fn try_derive(
 
 // Index loops over matrix entries read like the formulas they implement.
 #[allow(clippy::needless_range_loop)]
+/// Derives a loaded model within its work limit: a chain too long or too oblique to derive
+/// in reasonable time and memory is a located error, not a hang. The limit is the model's
+/// ([`Model::max_derivation_work`], where a user raises it); `options.max_work` is not used.
+pub fn derive_model(model: &Model, options: &DeriveOptions) -> Result<Derivation, Box<ModelError>> {
+    let options = DeriveOptions {
+        max_work: model.max_derivation_work,
+        ..*options
+    };
+    try_derive(&model.chain, &options).map_err(|e| {
+        Box::new(model.chain_error(format!(
+            "{e}\nhelp: docs/performance.md gives the cost of long and oblique chains; if this \
+             one is meant, raise the limit with `max_derivation_work = {}` in [model]",
+            e.max_work.saturating_mul(4)
+        )))
+    })
+}
+
 fn derive_within(chain: &Chain, options: &DeriveOptions, max_work: u64) -> (Derivation, bool) {
     let n = chain.dof();
     let mut b = Builder {

@@ -7,9 +7,9 @@
 
 use std::path::PathBuf;
 
-use fcm_codegen::model::{load_model, parse_model, ModelError, MAX_JOINTS};
-use fcm_symbolic::chain::{Angle, Convention, JointKind};
-use fcm_symbolic::number::Number;
+use fcm_model::{load_model, parse_model, ModelError, MAX_JOINTS};
+use fcm_model::{Angle, Convention, JointKind};
+use fcm_model::Number;
 
 fn repo(path: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

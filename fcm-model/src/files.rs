@@ -1,3 +1,6 @@
+//! Reading and writing fcm's files. [`crate::read_source`] reads a model or scenario file
+//! with a size limit.
+//!
 //! Every file fcm writes replaces its previous version atomically: the new contents go to a
 //! temporary file in the same directory, which is then renamed over the old one. A run that
 //! is interrupted (Ctrl-C, a kill, a full disk) leaves each output either as it was or
@@ -41,6 +44,21 @@ pub fn replace_with(path: &Path, write: impl FnOnce(&Path) -> io::Result<()>) ->
 /// Writes `contents` to `path` atomically.
 pub fn write(path: &Path, contents: impl AsRef<[u8]>) -> io::Result<()> {
     replace_with(path, |tmp| std::fs::write(tmp, contents.as_ref()))
+}
+
+/// Writes `contents` to `path` atomically unless it already holds exactly that (so that a
+/// build script does not make cargo rebuild needlessly), creating the folder if needed.
+/// Returns whether the file changed.
+pub fn write_if_changed(path: &Path, contents: impl AsRef<[u8]>) -> io::Result<bool> {
+    let contents = contents.as_ref();
+    if std::fs::read(path).is_ok_and(|old| old == contents) {
+        return Ok(false);
+    }
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)?;
+    }
+    write(path, contents)?;
+    Ok(true)
 }
 
 /// Removes the temporary files that interrupted runs left in `dir`: those named like

@@ -3,8 +3,7 @@
 //! the field path, and notes saying how to fix or silence it.
 //!
 //! ```
-//! use fcm_codegen::diagnostic::render_error;
-//! use fcm_codegen::model::parse_model;
+//! use fcm_model::{parse_model, render_error};
 //!
 //! let text = "[model]\nname = \"x\"\nconvention = \"standard\"\ngravity = [\"0 m/s^2\", \"0 m/s^2\", \"-9.81 m\"]\n";
 //! let err = parse_model(text, "x.toml").unwrap_err();
@@ -20,8 +19,8 @@
 //! );
 //! ```
 //!
-//! The same text appears in `fcm derive/emit/eval/simulate` and when a build script running
-//! [`Config::compile`](crate::Config::compile) fails ([`render_compile_error`]). The output
+//! The same text appears in `fcm derive/emit/eval/simulate`, for scenario files, and when a
+//! build script running `fcm_codegen::Config::compile` fails. The output
 //! uses ASCII only and no colours, so that it reads the same in a terminal, in cargo's
 //! build-script output and in a CI log; it is bounded in size whatever the input:
 //!
@@ -40,8 +39,7 @@
 
 use unicode_width::UnicodeWidthChar;
 
-use crate::compile::Error;
-use crate::model::{ModelError, ModelWarning};
+use crate::load::{ModelError, ModelWarning};
 
 /// The widest source-line window a diagnostic shows, in terminal columns.
 pub const SNIPPET_WIDTH: usize = 160;
@@ -122,17 +120,8 @@ pub fn render_warning(w: &ModelWarning) -> String {
     render(Located::from(w))
 }
 
-/// Renders any error of [`Config::compile`](crate::Config::compile): a model error as
-/// [`render_error`] does, other errors as one `error: ...` line.
-pub fn render_compile_error(e: &Error) -> String {
-    match e {
-        Error::Model(m) => render_error(m),
-        other => format!("error: {}\n", visible(&other.to_string(), MAX_MESSAGE_LEN)),
-    }
-}
-
 /// `text` with control characters escaped, cut at `max` characters.
-fn visible(text: &str, max: usize) -> String {
+pub fn visible(text: &str, max: usize) -> String {
     let mut out = String::new();
     for (i, c) in text.chars().enumerate() {
         if i == max {

@@ -1,0 +1,11 @@
+//! fcm-paper: what only the firefighting-cannon paper needs. The errata report of its
+//! appendix ([`errata`]), checked term by term against fcm's derivation.
+//!
+//! ```no_run
+//! let analysis = fcm_paper::errata::analyse("models/fcm.toml".as_ref()).unwrap();
+//! print!("{}", fcm_paper::errata::render(&analysis));
+//! ```
+#![warn(missing_docs)]
+#![forbid(unsafe_code)]
+
+pub mod errata;

@@ -1,0 +1,118 @@
+//! `fcm simulate`: the command-line face of [`fcm_sim`].
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+use fcm_sim::scenario::{load_scenarios, RawExperiment, Scenario};
+use fcm_sim::{run_all, write_outputs, MAX_TOTAL_SAMPLES};
+
+use crate::cli::Failure;
+
+/// Arguments of `fcm simulate`.
+#[derive(Debug, clap::Args)]
+pub struct SimulateArgs {
+    /// The scenario file.
+    #[arg(long, default_value = "models/scenarios.toml")]
+    pub scenarios: PathBuf,
+    /// Run only this experiment (repeatable; default: all of the scenario file).
+    #[arg(long = "experiment", value_name = "NAME")]
+    pub experiments: Vec<String>,
+    /// Override every experiment's controller: pd, smc, smc_robust.
+    #[arg(long)]
+    pub controller: Option<String>,
+    /// Override the disturbance model: none, physical, paper.
+    #[arg(long)]
+    pub disturbance: Option<String>,
+    /// Override the integrator: rk4, dopri5.
+    #[arg(long)]
+    pub integrator: Option<String>,
+    /// Override the control rate, e.g. "20 kHz".
+    #[arg(long)]
+    pub control_rate: Option<String>,
+    /// Evaluate the controller continuously instead of with zero-order hold (rows are still
+    /// recorded at the control rate).
+    #[arg(long)]
+    pub continuous: bool,
+    /// Override the simulated time, e.g. "2 s".
+    #[arg(long)]
+    pub duration: Option<String>,
+    /// Output folder.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    /// Record (and write to the CSVs) every N-th control sample (default: from
+    /// --output-rate).
+    #[arg(long, value_name = "N", conflicts_with = "output_rate")]
+    pub every: Option<u64>,
+    /// Rate of the recorded samples: CSV rows and figures (the summary's metrics always
+    /// cover every sample). Default: the scenario's `output_rate` (1 kHz in
+    /// models/scenarios.toml), else every sample.
+    #[arg(long)]
+    pub output_rate: Option<String>,
+}
+
+impl SimulateArgs {
+    fn overrides(&self) -> RawExperiment {
+        let cli = |v: &Option<String>| v.clone().map(Into::into);
+        RawExperiment {
+            controller: cli(&self.controller),
+            disturbance: cli(&self.disturbance),
+            integrator: cli(&self.integrator),
+            control_rate: cli(&self.control_rate),
+            duration: cli(&self.duration),
+            control: self.continuous.then(|| "continuous".into()),
+            output_every: self.every.map(Into::into),
+            output_rate: cli(&self.output_rate),
+            ..RawExperiment::default()
+        }
+    }
+}
+
+
+/// Runs `fcm simulate`.
+pub fn run(args: SimulateArgs) -> Result<String, Failure> {
+    let mut scenarios =
+        load_scenarios(&args.scenarios, &args.overrides()).map_err(|e| Failure(e.to_string()))?;
+    if !args.experiments.is_empty() {
+        for name in &args.experiments {
+            if !scenarios.iter().any(|s| &s.name == name) {
+                let known: Vec<&str> = scenarios.iter().map(|s| s.name.as_str()).collect();
+                return Err(Failure(format!(
+                    "{}: no experiment `{name}`; known: {}",
+                    args.scenarios.display(),
+                    known.join(", ")
+                )));
+            }
+        }
+        scenarios.retain(|s| args.experiments.contains(&s.name));
+    }
+    // Every trace is held until the figures are drawn: bound them together too.
+    let recorded: u64 = scenarios
+        .iter()
+        .map(Scenario::recorded_samples)
+        .fold(0, u64::saturating_add);
+    if recorded > MAX_TOTAL_SAMPLES {
+        return Err(Failure(format!(
+            "error: the {} selected experiments record {recorded} samples together; at most \
+             {MAX_TOTAL_SAMPLES} are held at once (about 2 GB)\n = help: select fewer with \
+             --experiment, shorten them (--duration) or lower --output-rate",
+            scenarios.len()
+        )));
+    }
+    let traces = run_all(&scenarios, std::io::stderr().is_terminal())
+        .map_err(|e| Failure(e.to_string()))?;
+
+    let (summary, written) = write_outputs(&scenarios, &traces, &args.out).map_err(Failure)?;
+
+    let mut text = summary;
+    if !text.is_empty() && !text.ends_with('\n') {
+        text.push('\n');
+    }
+    if !text.is_empty() {
+        text.push('\n');
+    }
+    text.push_str("wrote:\n");
+    for p in &written {
+        text.push_str(&format!("  {}\n", p.display()));
+    }
+    Ok(text)
+}
