@@ -108,7 +108,7 @@ macro_rules! bench_model {
         g.bench_function("tool_force_torque", |b| {
             b.iter(|| generated::tool_force_torque(black_box(&s[pick()].0), black_box(&force)))
         });
-        let link_forces = [15.0; 3 * N];
+        let link_forces = [[15.0; 3]; N];
         g.bench_function("com_force_torque", |b| {
             b.iter(|| generated::com_force_torque(black_box(&s[pick()].0), black_box(&link_forces)))
         });

@@ -66,7 +66,7 @@ fn info(c: &Chain) -> ModuleInfo {
         model_name: c.name.clone(),
         joint_names: c.joints.iter().map(|j| j.name.clone()).collect(),
         joint_limits: c.joints.iter().map(|j| j.limits).collect(),
-        revolute: vec![true; c.dof()],
+        kinds: vec![JointKind::Revolute; c.dof()],
         constants: Vec::new(),
     }
 }

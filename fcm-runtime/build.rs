@@ -1,31 +1,24 @@
-//! Runs the code generator on the model: `../models/fcm.toml`, or the file named by the
-//! `FCM_MODEL` environment variable (relative paths are taken from this crate's directory).
+//! Compiles the default model into `OUT_DIR/fcm_model.rs`: `models/fcm.toml` of the
+//! workspace, or the file named by the `FCM_MODEL` environment variable. A relative
+//! `FCM_MODEL` is taken from the fcm workspace root (the parent of this crate, where
+//! `models/` is), so `FCM_MODEL=models/puma560.toml cargo build` works from that root.
 
 use std::path::PathBuf;
 
 fn main() {
     let manifest = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").unwrap_or_default());
+    let workspace = manifest.join("..");
     println!("cargo:rerun-if-env-changed=FCM_MODEL");
     let model = match std::env::var_os("FCM_MODEL") {
-        Some(p) => manifest.join(PathBuf::from(p)),
-        None => manifest.join("../models/fcm.toml"),
+        Some(p) => workspace.join(PathBuf::from(p)),
+        None => workspace.join("models/fcm.toml"),
     };
-    println!("cargo:rerun-if-changed={}", model.display());
-    match fcm_codegen::Config::new().model(&model).compile() {
-        Ok(compiled) => {
-            // The same rendering as the CLI's, one cargo warning line per line.
-            for w in &compiled.warnings {
-                for line in fcm_codegen::render_warning(w).lines() {
-                    println!("cargo:warning={line}");
-                }
-            }
-        }
-        Err(e) => {
-            // Cargo shows a failing build script's stderr; the previous output stays as it was.
-            // Exit (no panic, so no backtrace) with the located diagnostic.
-            eprint!("{}", fcm_codegen::render_compile_error(&e));
-            eprintln!("error: fcm could not compile the model {}", model.display());
-            std::process::exit(1);
-        }
+    // `compile` prints `rerun-if-changed` for the model and its warnings for cargo.
+    if let Err(e) = fcm_codegen::Config::new().model(&model).compile() {
+        // Cargo shows a failing build script's stderr; the previous output stays as it was.
+        // Exit (no panic, so no backtrace) with the located diagnostic.
+        eprint!("{}", fcm_codegen::render_compile_error(&e));
+        eprintln!("error: fcm could not compile the model {}", model.display());
+        std::process::exit(1);
     }
 }

@@ -4,8 +4,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use fcm_model::{load_model, Model};
 use fcm_dynamics::{DeriveOptions, Parameters};
+use fcm_model::{load_model, Model};
 
 use crate::equations::{self, Format};
 use crate::evaluate::evaluate;
@@ -118,13 +118,8 @@ fn load(path: &Path) -> Result<Model, Failure> {
 
 /// Derives within the model's work limit; the error rendered like a loading error.
 fn derive_checked(m: &Model, options: &DeriveOptions) -> Result<fcm_dynamics::Derivation, Failure> {
-    fcm_dynamics::derive_model(m, options).map_err(|e| {
-        Failure(
-            fcm_model::render_error(&e)
-                .trim_end()
-                .to_string(),
-        )
-    })
+    fcm_dynamics::derive_model(m, options)
+        .map_err(|e| Failure(fcm_model::render_error(&e).trim_end().to_string()))
 }
 
 fn state(name: &str, v: Vec<f64>, n: usize) -> Result<Vec<f64>, Failure> {
@@ -209,11 +204,7 @@ pub fn run(cli: Cli) -> Result<String, Failure> {
             };
             let code = fcm_codegen::generate_model_with(&m, &file_label(&model), &options)
                 .map_err(|e| {
-                    Failure(
-                        fcm_codegen::render_compile_error(&e)
-                            .trim_end()
-                            .to_string(),
-                    )
+                    Failure(fcm_codegen::render_compile_error(&e).trim_end().to_string())
                 })?;
             let table = stats_table(&code.counts);
             match output {

@@ -16,8 +16,8 @@
 use std::fmt::Write as _;
 
 use fcm_codegen::print::{print_outputs, Factor, Math, Term};
-use fcm_symbolic::{format_poly, needs_parentheses};
 use fcm_dynamics::Derivation;
+use fcm_symbolic::{format_poly, needs_parentheses};
 use fcm_symbolic::{Arena, Id, Node, Number, Poly, Simplifier};
 use serde_json::{json, Map, Value};
 
@@ -64,98 +64,46 @@ pub struct Group {
     pub key: &'static str,
     /// The generated function with the same outputs (and so the same intermediate names).
     pub function: &'static str,
+    /// Its LaTeX symbol, e.g. `M(q)`.
+    pub latex: &'static str,
     /// `(rows, columns)`; a vector is one column.
     pub shape: (usize, usize),
     /// The entries, row-major.
     pub entries: Vec<Entry>,
 }
 
-/// The groups of equations `fcm derive` prints, in order.
+/// The groups of equations `fcm derive` prints, in order: the outputs of the registry
+/// (`fcm_dynamics::OUTPUTS`) that have a [`fcm_dynamics::Printing`].
 pub fn groups(d: &Derivation) -> Vec<Group> {
-    let matrix = |title, key, function, prefix: &str, m: &[Vec<Id>]| {
-        let mut entries = Vec::new();
-        for (i, row) in m.iter().enumerate() {
-            for (j, &id) in row.iter().enumerate() {
-                entries.push(Entry {
-                    name: format!("{prefix}[{},{}]", i + 1, j + 1),
+    fcm_dynamics::OUTPUTS
+        .iter()
+        .filter_map(|o| {
+            let p = o.printing?;
+            let (rows, cols) = o.result.first()?.shape.size(d.dof);
+            let ids = (o.values)(d);
+            let entries = ids
+                .iter()
+                .enumerate()
+                .map(|(k, &id)| Entry {
+                    name: match o.result[0].shape {
+                        fcm_dynamics::Shape::Matrix(..) => {
+                            format!("{}[{},{}]", p.prefix, k / cols + 1, k % cols + 1)
+                        }
+                        _ => format!("{}[{}]", p.prefix, k + 1),
+                    },
                     id,
-                });
-            }
-        }
-        Group {
-            title,
-            key,
-            function,
-            shape: (m.len(), m.first().map_or(0, Vec::len)),
-            entries,
-        }
-    };
-    let vector = |title, key, function, prefix: &str, v: &[Id]| Group {
-        title,
-        key,
-        function,
-        shape: (v.len(), 1),
-        entries: v
-            .iter()
-            .enumerate()
-            .map(|(i, &id)| Entry {
-                name: format!("{prefix}[{}]", i + 1),
-                id,
+                })
+                .collect();
+            Some(Group {
+                title: p.title,
+                key: p.key,
+                function: o.name,
+                latex: p.latex,
+                shape: (rows, cols),
+                entries,
             })
-            .collect(),
-    };
-    vec![
-        matrix(
-            "inertia matrix M(q)",
-            "M",
-            "mass_matrix",
-            "M",
-            &d.mass_matrix,
-        ),
-        matrix(
-            "Coriolis matrix C(q, qd) (Christoffel)",
-            "C",
-            "coriolis_matrix",
-            "C",
-            &d.coriolis_matrix,
-        ),
-        vector("gravity G(q) = dP/dq", "G", "gravity", "G", &d.gravity),
-        vector(
-            "inverse dynamics tau = M qdd + C qd + G",
-            "tau",
-            "inverse_dynamics",
-            "tau",
-            &d.inverse_dynamics,
-        ),
-        vector(
-            "tool position (base frame)",
-            "tool_position",
-            "tool_position",
-            "p",
-            &d.tool_position,
-        ),
-        vector(
-            "tool axis (base frame)",
-            "tool_axis",
-            "tool_axis",
-            "z",
-            &d.tool_axis,
-        ),
-        matrix(
-            "tool Jacobian J(q)",
-            "tool_jacobian",
-            "tool_jacobian",
-            "J",
-            &d.tool_jacobian,
-        ),
-        vector(
-            "torque of a tool force J^T f",
-            "tool_force_torque",
-            "tool_force_torque",
-            "JTf",
-            &d.tool_force_torque,
-        ),
-    ]
+        })
+        .collect()
 }
 
 /// How one entry is printed.
@@ -673,16 +621,7 @@ pub fn latex(d: &Derivation, title: &str) -> String {
                 bodies[k].clone()
             }
         };
-        let symbol = match g.group.key {
-            "M" => "M(q)",
-            "C" => "C(q, \\dot{q})",
-            "G" => "G(q)",
-            "tau" => "\\tau",
-            "tool_position" => "p(q)",
-            "tool_axis" => "z(q)",
-            "tool_jacobian" => "J(q)",
-            _ => "J(q)^T f",
-        };
+        let symbol = g.group.latex;
         let _ = writeln!(out, "\\[\n{symbol} = \\begin{{bmatrix}}");
         for i in 0..rows {
             let row: Vec<String> = (0..cols).map(|j| cell(i * cols + j, &mut long)).collect();

@@ -1,74 +1,98 @@
-//! Numeric evaluation of a run-time derivation at one state (`fcm eval`).
+//! Numeric evaluation of a run-time derivation at one state (`fcm eval`): every output of
+//! the registry (`fcm_dynamics::OUTPUTS`) that has an `eval_key`.
 
-use fcm_dynamics::Derivation;
-use fcm_symbolic::Id;
-use serde::Serialize;
+use fcm_dynamics::{Derivation, Shape};
+use serde::ser::{Serialize, SerializeMap, Serializer};
 
-/// The dynamics and tool kinematics at one state, SI units; matrices as arrays of rows.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+/// One evaluated quantity.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Quantity {
+    /// Its key, e.g. `M`.
+    pub key: &'static str,
+    /// Its shape.
+    pub shape: Shape,
+    /// `(rows, columns)`.
+    pub size: (usize, usize),
+    /// Its entries, row-major.
+    pub values: Vec<f64>,
+}
+
+impl Quantity {
+    fn rows(&self) -> Vec<&[f64]> {
+        self.values.chunks(self.size.1.max(1)).collect()
+    }
+}
+
+/// The dynamics and tool kinematics at one state, SI units, in the registry's order.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Evaluation {
-    /// Inertia matrix.
-    #[serde(rename = "M")]
-    pub m: Vec<Vec<f64>>,
-    /// Coriolis matrix.
-    #[serde(rename = "C")]
-    pub c: Vec<Vec<f64>>,
-    /// `C qd`.
-    #[serde(rename = "Cqd")]
-    pub c_qd: Vec<f64>,
-    /// Gravity torques.
-    #[serde(rename = "G")]
-    pub g: Vec<f64>,
-    /// `M qdd + C qd + G`.
-    pub tau: Vec<f64>,
-    /// Tool point in the base frame.
-    pub tool_position: Vec<f64>,
-    /// Linear Jacobian of the tool point, 3 x n.
-    pub tool_jacobian: Vec<Vec<f64>>,
+    /// The quantities.
+    pub quantities: Vec<Quantity>,
+}
+
+/// JSON: an object with one key per quantity; matrices as arrays of rows.
+impl Serialize for Evaluation {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut map = serializer.serialize_map(Some(self.quantities.len()))?;
+        for q in &self.quantities {
+            match q.shape {
+                Shape::Scalar => map.serialize_entry(q.key, &q.values.first().copied())?,
+                Shape::Vector(_) => map.serialize_entry(q.key, &q.values)?,
+                Shape::Matrix(..) => map.serialize_entry(q.key, &q.rows())?,
+            }
+        }
+        map.end()
+    }
 }
 
 /// Evaluates `d` at `(q, qd, qdd)`; each slice must have `d.dof` elements.
 pub fn evaluate(d: &Derivation, q: &[f64], qd: &[f64], qdd: &[f64]) -> Evaluation {
     let f = [0.0; 3];
-    let eval = |ids: &[Id]| d.evaluate(ids, q, qd, qdd, &f);
-    let mat = |m: &[Vec<Id>]| m.iter().map(|row| eval(row)).collect::<Vec<_>>();
-    Evaluation {
-        m: mat(&d.mass_matrix),
-        c: mat(&d.coriolis_matrix),
-        c_qd: eval(&d.coriolis_torque),
-        g: eval(&d.gravity),
-        tau: eval(&d.inverse_dynamics),
-        tool_position: eval(&d.tool_position),
-        tool_jacobian: mat(&d.tool_jacobian),
-    }
+    let quantities = fcm_dynamics::OUTPUTS
+        .iter()
+        .filter_map(|o| {
+            let key = o.eval_key?;
+            let part = o.result.first()?;
+            Some(Quantity {
+                key,
+                shape: part.shape,
+                size: part.shape.size(d.dof),
+                values: d.evaluate(&(o.values)(d), q, qd, qdd, &f),
+            })
+        })
+        .collect();
+    Evaluation { quantities }
 }
 
 impl Evaluation {
-    /// Every entry as `(quantity, index, value)`, e.g. `("M", "[1,2]", 0.5)` (1-based).
+    /// Every entry as `(quantity, index, value)`, e.g. `("M", "[1,2]", 0.5)` (1-based):
+    /// the matrices first, then the vectors and scalars.
     pub fn entries(&self) -> Vec<(&'static str, String, f64)> {
         let mut out = Vec::new();
-        for (name, m) in [
-            ("M", &self.m),
-            ("C", &self.c),
-            ("tool_jacobian", &self.tool_jacobian),
-        ] {
-            for (i, row) in m.iter().enumerate() {
-                for (j, x) in row.iter().enumerate() {
-                    out.push((name, format!("[{},{}]", i + 1, j + 1), *x));
-                }
+        for q in self.matrices() {
+            for (k, x) in q.values.iter().enumerate() {
+                let c = q.size.1.max(1);
+                out.push((q.key, format!("[{},{}]", k / c + 1, k % c + 1), *x));
             }
         }
-        for (name, v) in [
-            ("Cqd", &self.c_qd),
-            ("G", &self.g),
-            ("tau", &self.tau),
-            ("tool_position", &self.tool_position),
-        ] {
-            for (i, x) in v.iter().enumerate() {
-                out.push((name, format!("[{}]", i + 1), *x));
+        for q in self.vectors() {
+            for (i, x) in q.values.iter().enumerate() {
+                out.push((q.key, format!("[{}]", i + 1), *x));
             }
         }
         out
+    }
+
+    fn matrices(&self) -> impl Iterator<Item = &Quantity> {
+        self.quantities
+            .iter()
+            .filter(|q| matches!(q.shape, Shape::Matrix(..)))
+    }
+
+    fn vectors(&self) -> impl Iterator<Item = &Quantity> {
+        self.quantities
+            .iter()
+            .filter(|q| !matches!(q.shape, Shape::Matrix(..)))
     }
 
     /// The first entry that is NaN or infinite, as in [`Evaluation::entries`]. `f64`
@@ -88,22 +112,14 @@ impl Evaluation {
                 .collect::<Vec<_>>()
                 .join(" ")
         };
-        let mut mat = |name: &str, m: &[Vec<f64>]| {
-            let _ = writeln!(out, "{name} =");
-            for r in m {
+        for q in self.matrices() {
+            let _ = writeln!(out, "{} =", q.key);
+            for r in q.rows() {
                 let _ = writeln!(out, "  [{}]", row(r));
             }
-        };
-        mat("M", &self.m);
-        mat("C", &self.c);
-        mat("tool_jacobian", &self.tool_jacobian);
-        for (name, v) in [
-            ("Cqd", &self.c_qd),
-            ("G", &self.g),
-            ("tau", &self.tau),
-            ("tool_position", &self.tool_position),
-        ] {
-            let _ = writeln!(out, "{name} = [{}]", row(v));
+        }
+        for q in self.vectors() {
+            let _ = writeln!(out, "{} = [{}]", q.key, row(&q.values));
         }
         out
     }

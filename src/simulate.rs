@@ -67,7 +67,6 @@ impl SimulateArgs {
     }
 }
 
-
 /// Runs `fcm simulate`.
 pub fn run(args: SimulateArgs) -> Result<String, Failure> {
     let mut scenarios =
@@ -98,8 +97,8 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
             scenarios.len()
         )));
     }
-    let traces = run_all(&scenarios, std::io::stderr().is_terminal())
-        .map_err(|e| Failure(e.to_string()))?;
+    let traces =
+        run_all(&scenarios, std::io::stderr().is_terminal()).map_err(|e| Failure(e.to_string()))?;
 
     let (summary, written) = write_outputs(&scenarios, &traces, &args.out).map_err(Failure)?;
 

@@ -16,25 +16,26 @@ const TOL_F64: f64 = 1e-12;
 /// Largest relative error accepted for the `f32` code (against the `f64` reference).
 const TOL_F32: f64 = 1e-4;
 
-/// The functions compared, in the order of the `evaluate` and `reference` vectors.
-const FUNCTIONS: [&str; 16] = [
-    "mass_matrix",
-    "coriolis_matrix",
-    "coriolis_torque",
-    "coriolis_torque + gravity (rnea)",
-    "gravity",
-    "potential_energy",
-    "mass_coriolis_gravity.M",
-    "mass_coriolis_gravity.C",
-    "mass_coriolis_gravity.G",
-    "inverse_dynamics",
-    "tool_position",
-    "tool_axis",
-    "tool_jacobian",
-    "tool_force_torque",
-    "mass_matrix_and_bias.M",
-    "mass_matrix_and_bias.bias (rnea)",
-];
+/// The quantities compared: every part of every output of the registry
+/// (`fcm_dynamics::OUTPUTS`), e.g. `mass_coriolis_gravity.2` for its `G`.
+fn functions() -> Vec<String> {
+    let mut out = Vec::new();
+    for o in fcm_dynamics::OUTPUTS {
+        if o.result.len() == 1 {
+            out.push(o.name.to_string());
+        } else {
+            out.extend((0..o.result.len()).map(|k| format!("{}.{k}", o.name)));
+        }
+    }
+    out
+}
+
+/// The force on link `k` in the checks of `com_force_torque`: varied per link, from the
+/// state's tool force.
+fn link_force(f: &[f64; 3], k: usize) -> [f64; 3] {
+    let k = k as f64;
+    [f[0] + 3.0 * k, f[1] - 7.0 * k, f[2] * (1.0 + 0.5 * k)]
+}
 
 /// Quantities more than this factor smaller than their largest magnitude over all sampled
 /// states are judged relative to that largest magnitude times this factor (see
@@ -104,7 +105,8 @@ fn report<const N: usize>(model: &str, e64: &[Errors<N>], e32: &[Errors<N>]) {
          {:<34} {:>10} {:>10} {:>7} {:>10} {:>10} {:>7}\n",
         "function", "f64", "f64 plain", "n>tol", "f32", "f32 plain", "n>tol"
     );
-    for (name, (a, b)) in FUNCTIONS.iter().zip(e64.iter().zip(e32)) {
+    let names = functions();
+    for (name, (a, b)) in names.iter().zip(e64.iter().zip(e32)) {
         table += &format!(
             "{name:<34} {:>10.3e} {:>10.3e} {:>7} {:>10.3e} {:>10.3e} {:>7}\n",
             a.worst,
@@ -117,7 +119,7 @@ fn report<const N: usize>(model: &str, e64: &[Errors<N>], e32: &[Errors<N>]) {
     }
     println!("{table}");
     let mut failures = Vec::new();
-    for (name, (a, b)) in FUNCTIONS.iter().zip(e64.iter().zip(e32)) {
+    for (name, (a, b)) in names.iter().zip(e64.iter().zip(e32)) {
         for (kind, e, tol) in [("f64", a, TOL_F64), ("f32", b, TOL_F32)] {
             if e.worst > tol {
                 failures.push(format!(
@@ -142,59 +144,88 @@ macro_rules! crosscheck {
             const NAME: &str = stringify!($model);
             const N: usize = generated::DOF;
 
-            /// Every generated function on `s`, evaluated in `R`, flattened to `f64`.
+            /// Every output of the registry on `s`, evaluated by the generated code in `R`,
+            /// each part flattened to `f64`, in the order of [`functions`].
             fn evaluate<R: Real>(s: &State<N>) -> Vec<Vec<f64>> {
                 let (q, qd, qdd, f) = (cast::<R, N>(&s.q), cast(&s.qd), cast(&s.qdd), cast(&s.f));
-                let (m, c, g) = generated::mass_coriolis_gravity(&q, &qd);
-                let ct = generated::coriolis_torque(&q, &qd);
-                let gv = generated::gravity(&q);
-                let bias: [R; N] = std::array::from_fn(|i| ct[i] + gv[i]);
-                vec![
-                    rows_f64(&generated::mass_matrix(&q)),
-                    rows_f64(&generated::coriolis_matrix(&q, &qd)),
-                    vec_f64(&ct),
-                    vec_f64(&bias),
-                    vec_f64(&gv),
-                    vec_f64(&generated::potential_energy(&q)),
-                    rows_f64(&m),
-                    rows_f64(&c),
-                    vec_f64(&g),
-                    vec_f64(&generated::inverse_dynamics(&q, &qd, &qdd)),
-                    vec_f64(&generated::tool_position(&q)),
-                    vec_f64(&generated::tool_axis(&q)),
-                    rows_f64(&generated::tool_jacobian(&q)),
-                    vec_f64(&generated::tool_force_torque(&q, &f)),
-                    rows_f64(&generated::mass_matrix_and_bias(&q, &qd).0),
-                    vec_f64(&generated::mass_matrix_and_bias(&q, &qd).1),
-                ]
+                let forces: [[R; 3]; N] =
+                    std::array::from_fn(|k| cast(&link_force(&s.f, k)));
+                let mut out = Vec::new();
+                for o in fcm_dynamics::OUTPUTS {
+                    let parts = match o.name {
+                        "mass_matrix" => vec![rows_f64(&generated::mass_matrix(&q))],
+                        "coriolis_matrix" => vec![rows_f64(&generated::coriolis_matrix(&q, &qd))],
+                        "coriolis_torque" => vec![vec_f64(&generated::coriolis_torque(&q, &qd))],
+                        "gravity" => vec![vec_f64(&generated::gravity(&q))],
+                        "potential_energy" => vec![vec![generated::potential_energy(&q).to_f64()]],
+                        "mass_coriolis_gravity" => {
+                            let (m, c, g) = generated::mass_coriolis_gravity(&q, &qd);
+                            vec![rows_f64(&m), rows_f64(&c), vec_f64(&g)]
+                        }
+                        "mass_matrix_and_bias" => {
+                            let (m, b) = generated::mass_matrix_and_bias(&q, &qd);
+                            vec![rows_f64(&m), vec_f64(&b)]
+                        }
+                        "inverse_dynamics" => {
+                            vec![vec_f64(&generated::inverse_dynamics(&q, &qd, &qdd))]
+                        }
+                        "tool_position" => vec![vec_f64(&generated::tool_position(&q))],
+                        "tool_axis" => vec![vec_f64(&generated::tool_axis(&q))],
+                        "tool_jacobian" => vec![rows_f64(&generated::tool_jacobian(&q))],
+                        "tool_force_torque" => vec![vec_f64(&generated::tool_force_torque(&q, &f))],
+                        "com_force_torque" => {
+                            vec![vec_f64(&generated::com_force_torque(&q, &forces))]
+                        }
+                        other => panic!("crosscheck has no evaluation of the output `{other}`: add one"),
+                    };
+                    out.extend(parts);
+                }
+                out
             }
 
-            /// The reference values of the same quantities, in the same order.
+            /// The reference values of the same quantities, in the same order: from
+            /// `fcm-reference` (RNEA, CRBA, Christoffel symbols by dual numbers, explicit
+            /// kinematics), which shares no code with the symbolic path.
             fn expected(r: &reference::RefModel, s: &State<N>) -> Vec<Vec<f64>> {
                 let m = reference::crba(r, &s.q);
                 let c = reference::coriolis_matrix(r, &s.q, &s.qd);
-                let ct = &c * nalgebra::DVector::from_column_slice(&s.qd);
                 let g = reference::gravity(r, &s.q);
                 let bias = reference::rnea(r, &s.q, &s.qd, &[0.0; N]);
                 let jac = reference::tool_jacobian(r, &s.q);
-                vec![
-                    dmatrix_rows(&m),
-                    dmatrix_rows(&c),
-                    ct.as_slice().to_vec(),
-                    bias.as_slice().to_vec(),
-                    g.as_slice().to_vec(),
-                    vec![reference::potential_energy(r, &s.q)],
-                    dmatrix_rows(&m),
-                    dmatrix_rows(&c),
-                    g.as_slice().to_vec(),
-                    reference::rnea(r, &s.q, &s.qd, &s.qdd).as_slice().to_vec(),
-                    reference::tool_position(r, &s.q).as_slice().to_vec(),
-                    reference::tool_axis(r, &s.q).as_slice().to_vec(),
-                    dmatrix_rows(&jac),
-                    common::jacobian_transpose_times(&jac, &s.f).as_slice().to_vec(),
-                    dmatrix_rows(&m),
-                    bias.as_slice().to_vec(),
-                ]
+                let mut out = Vec::new();
+                for o in fcm_dynamics::OUTPUTS {
+                    let parts = match o.name {
+                        "mass_matrix" => vec![dmatrix_rows(&m)],
+                        "coriolis_matrix" => vec![dmatrix_rows(&c)],
+                        "coriolis_torque" => {
+                            vec![(&c * nalgebra::DVector::from_column_slice(&s.qd)).as_slice().to_vec()]
+                        }
+                        "gravity" => vec![g.as_slice().to_vec()],
+                        "potential_energy" => vec![vec![reference::potential_energy(r, &s.q)]],
+                        "mass_coriolis_gravity" => {
+                            vec![dmatrix_rows(&m), dmatrix_rows(&c), g.as_slice().to_vec()]
+                        }
+                        "mass_matrix_and_bias" => vec![dmatrix_rows(&m), bias.as_slice().to_vec()],
+                        "inverse_dynamics" => {
+                            vec![reference::rnea(r, &s.q, &s.qd, &s.qdd).as_slice().to_vec()]
+                        }
+                        "tool_position" => vec![reference::tool_position(r, &s.q).as_slice().to_vec()],
+                        "tool_axis" => vec![reference::tool_axis(r, &s.q).as_slice().to_vec()],
+                        "tool_jacobian" => vec![dmatrix_rows(&jac)],
+                        "tool_force_torque" => {
+                            vec![common::jacobian_transpose_times(&jac, &s.f).as_slice().to_vec()]
+                        }
+                        "com_force_torque" => {
+                            let forces: Vec<nalgebra::Vector3<f64>> = (0..N)
+                                .map(|k| nalgebra::Vector3::from(link_force(&s.f, k)))
+                                .collect();
+                            vec![reference::com_force_torque(r, &s.q, &forces).as_slice().to_vec()]
+                        }
+                        other => panic!("crosscheck has no reference for the output `{other}`: add one"),
+                    };
+                    out.extend(parts);
+                }
+                out
             }
 
             fn states() -> Vec<State<N>> {
@@ -204,7 +235,7 @@ macro_rules! crosscheck {
                         State::sample(
                             &mut rng,
                             &generated::JOINT_LIMITS,
-                            &generated::JOINT_IS_REVOLUTE,
+                            &generated::JOINT_KINDS.map(|k| k == fcm_runtime::JointKind::Revolute),
                         )
                     })
                     .collect()
@@ -217,11 +248,11 @@ macro_rules! crosscheck {
                 assert_eq!(generated::MODEL_NAME, chain.name, "{NAME}: model name");
                 for (i, joint) in chain.joints.iter().enumerate() {
                     assert_eq!(joint.limits, generated::JOINT_LIMITS[i], "{NAME}: limits of joint {i}");
-                    assert_eq!(
-                        joint.kind == fcm_model::JointKind::Revolute,
-                        generated::JOINT_IS_REVOLUTE[i],
-                        "{NAME}: kind of joint {i}"
-                    );
+                    let kind = match joint.kind {
+                        fcm_model::JointKind::Revolute => fcm_runtime::JointKind::Revolute,
+                        fcm_model::JointKind::Prismatic => fcm_runtime::JointKind::Prismatic,
+                    };
+                    assert_eq!(kind, generated::JOINT_KINDS[i], "{NAME}: kind of joint {i}");
                 }
             }
 
@@ -230,13 +261,13 @@ macro_rules! crosscheck {
                 let r = common::reference(NAME);
                 let states = states();
                 // the largest magnitude of every quantity over all states
-                let mut scale = vec![0.0f64; FUNCTIONS.len()];
+                let mut scale = vec![0.0f64; functions().len()];
                 for s in &states {
                     for (k, e) in expected(&r, s).iter().enumerate() {
                         scale[k] = scale[k].max(max_abs(e));
                     }
                 }
-                let mut e64: Vec<Errors<N>> = FUNCTIONS.iter().map(|_| Errors::new()).collect();
+                let mut e64: Vec<Errors<N>> = functions().iter().map(|_| Errors::new()).collect();
                 let mut e32 = e64.clone();
                 for s in &states {
                     let reference = expected(&r, s);
@@ -291,7 +322,7 @@ macro_rules! crosscheck {
                             common::bits(a),
                             common::bits(b),
                             "{NAME}::{} ({}) is not deterministic at {s:?}",
-                            FUNCTIONS[k],
+                            functions()[k],
                             std::any::type_name::<R>()
                         );
                     }

@@ -119,29 +119,41 @@ macro_rules! accuracy {
             /// Every generated function at `s` in precision `R`, flattened to `f64`.
             fn evaluate<R: Real>(s: &State<N>, link_forces: &[f64; 3 * N]) -> Vec<(&'static str, Vec<f64>)> {
                 let (q, qd, qdd, f) = (cast::<R, N>(&s.q), cast(&s.qd), cast(&s.qdd), cast(&s.f));
-                let lf: [R; 3 * N] = cast(link_forces);
-                let (m, c, g) = generated::mass_coriolis_gravity(&q, &qd);
-                let (mb, bias) = generated::mass_matrix_and_bias(&q, &qd);
-                let mut mcg = rows_f64(&m);
-                mcg.extend(rows_f64(&c));
-                mcg.extend(vec_f64(&g));
-                let mut mab = rows_f64(&mb);
-                mab.extend(vec_f64(&bias));
-                vec![
-                    ("mass_matrix", rows_f64(&generated::mass_matrix(&q))),
-                    ("coriolis_matrix", rows_f64(&generated::coriolis_matrix(&q, &qd))),
-                    ("coriolis_torque", vec_f64(&generated::coriolis_torque(&q, &qd))),
-                    ("gravity", vec_f64(&generated::gravity(&q))),
-                    ("potential_energy", vec_f64(&generated::potential_energy(&q))),
-                    ("mass_coriolis_gravity", mcg),
-                    ("mass_matrix_and_bias", mab),
-                    ("inverse_dynamics", vec_f64(&generated::inverse_dynamics(&q, &qd, &qdd))),
-                    ("tool_position", vec_f64(&generated::tool_position(&q))),
-                    ("tool_axis", vec_f64(&generated::tool_axis(&q))),
-                    ("tool_jacobian", rows_f64(&generated::tool_jacobian(&q))),
-                    ("tool_force_torque", vec_f64(&generated::tool_force_torque(&q, &f))),
-                    ("com_force_torque", vec_f64(&generated::com_force_torque(&q, &lf))),
-                ]
+                let lf: [[R; 3]; N] =
+                    std::array::from_fn(|k| std::array::from_fn(|i| R::lit(link_forces[3 * k + i])));
+                fcm_dynamics::OUTPUTS
+                    .iter()
+                    .map(|o| {
+                        let v = match o.name {
+                            "mass_matrix" => rows_f64(&generated::mass_matrix(&q)),
+                            "coriolis_matrix" => rows_f64(&generated::coriolis_matrix(&q, &qd)),
+                            "coriolis_torque" => vec_f64(&generated::coriolis_torque(&q, &qd)),
+                            "gravity" => vec_f64(&generated::gravity(&q)),
+                            "potential_energy" => vec![generated::potential_energy(&q).to_f64()],
+                            "mass_coriolis_gravity" => {
+                                let (m, c, g) = generated::mass_coriolis_gravity(&q, &qd);
+                                let mut v = rows_f64(&m);
+                                v.extend(rows_f64(&c));
+                                v.extend(vec_f64(&g));
+                                v
+                            }
+                            "mass_matrix_and_bias" => {
+                                let (m, bias) = generated::mass_matrix_and_bias(&q, &qd);
+                                let mut v = rows_f64(&m);
+                                v.extend(vec_f64(&bias));
+                                v
+                            }
+                            "inverse_dynamics" => vec_f64(&generated::inverse_dynamics(&q, &qd, &qdd)),
+                            "tool_position" => vec_f64(&generated::tool_position(&q)),
+                            "tool_axis" => vec_f64(&generated::tool_axis(&q)),
+                            "tool_jacobian" => rows_f64(&generated::tool_jacobian(&q)),
+                            "tool_force_torque" => vec_f64(&generated::tool_force_torque(&q, &f)),
+                            "com_force_torque" => vec_f64(&generated::com_force_torque(&q, &lf)),
+                            other => panic!("f32_accuracy has no evaluation of `{other}`: add one"),
+                        };
+                        (o.name, v)
+                    })
+                    .collect()
             }
 
             #[test]
@@ -150,7 +162,7 @@ macro_rules! accuracy {
                 let mut rng = Rng::new(0xF32A_CC00_0000_0001, name);
                 let mut rows: Vec<Row> = Vec::new();
                 for i in 0..STATES {
-                    let s = State::sample(&mut rng, &generated::JOINT_LIMITS, &generated::JOINT_IS_REVOLUTE)
+                    let s = State::sample(&mut rng, &generated::JOINT_LIMITS, &generated::JOINT_KINDS.map(|k| k == fcm_runtime::JointKind::Revolute))
                         .rounded_to_f32();
                     let lf: [f64; 3 * N] = std::array::from_fn(|_| f64::from(rng.uniform(-100.0, 100.0) as f32));
                     let lo = evaluate::<f32>(&s, &lf);

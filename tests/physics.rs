@@ -19,7 +19,7 @@ macro_rules! physics {
             const N: usize = generated::DOF;
 
             fn positions(rng: &mut Rng) -> [f64; N] {
-                rng.joint_positions(&generated::JOINT_LIMITS, &generated::JOINT_IS_REVOLUTE)
+                rng.joint_positions(&generated::JOINT_LIMITS, &generated::JOINT_KINDS.map(|k| k == fcm_runtime::JointKind::Revolute))
             }
 
             #[test]
@@ -153,7 +153,7 @@ macro_rules! physics {
                 let qs: Vec<[f64; N]> = (0..STATES).map(|_| positions(&mut rng)).collect();
                 let p_scale = qs
                     .iter()
-                    .map(|q| generated::potential_energy(q)[0].abs())
+                    .map(|q| generated::potential_energy(q).abs())
                     .fold(1.0, f64::max);
                 // 64 roundings of |P| over the step 2h, doubled: far above what occurs,
                 // far below any error in G
@@ -166,8 +166,8 @@ macro_rules! physics {
                         let (mut plus, mut minus) = (*q, *q);
                         plus[k] += h;
                         minus[k] -= h;
-                        (generated::potential_energy(&plus)[0]
-                            - generated::potential_energy(&minus)[0])
+                        (generated::potential_energy(&plus)
+                            - generated::potential_energy(&minus))
                             / (2.0 * h)
                     });
                     let plain = common::rel_err(&fd, &g);
@@ -205,7 +205,7 @@ macro_rules! physics {
                     0.5 * common::quadratic_form(qd, &generated::mass_matrix(q), qd)
                 };
                 let energy =
-                    |q: &[f64; N], qd: &[f64; N]| kinetic(q, qd) + generated::potential_energy(q)[0];
+                    |q: &[f64; N], qd: &[f64; N]| kinetic(q, qd) + generated::potential_energy(q);
                 let (q0, qd0) = (q, qd);
                 let e0 = energy(&q, &qd);
                 let scale = e0.abs().max(kinetic(&q, &qd));

@@ -10,8 +10,8 @@ mod common;
 
 use std::collections::HashMap;
 
-use fcm_symbolic::parse;
 use fcm_dynamics::Derivation;
+use fcm_symbolic::parse;
 use fcm_symbolic::{Arena, Id, VarKind};
 
 /// Random states per formulation.

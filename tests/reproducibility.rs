@@ -272,27 +272,39 @@ fn copy_tree(from: &Path, to: &Path) {
 #[test]
 fn build_script_reruns_when_the_generator_changes() {
     let ws = scratch("generator-copy");
-    for krate in ["fcm-symbolic", "fcm-codegen", "fcm-runtime"] {
+    const CRATES: [&str; 6] = [
+        "fcm-number",
+        "fcm-model",
+        "fcm-symbolic",
+        "fcm-dynamics",
+        "fcm-codegen",
+        "fcm-runtime",
+    ];
+    for krate in CRATES {
         copy_tree(&root().join(krate), &ws.join(krate));
     }
     std::fs::create_dir_all(ws.join("models")).unwrap();
     std::fs::copy(root().join("models/fcm.toml"), ws.join("models/fcm.toml")).unwrap();
     std::fs::copy(root().join("Cargo.lock"), ws.join("Cargo.lock")).unwrap();
-    // The root manifest's workspace tables, for the three crates only, and its profiles.
+    // The root manifest's workspace tables, for the generator's crates only, and its
+    // profiles.
     let manifest = std::fs::read_to_string(root().join("Cargo.toml")).unwrap();
     let (workspace, rest) = manifest.split_once("[package]").unwrap();
+    let tables = &workspace[workspace.find("[workspace.package]").unwrap()..];
     let profiles = &rest[rest.find("[profile.").unwrap()..];
-    let workspace: String = workspace
-        .lines()
-        .filter(|l| !l.starts_with("fcm-reference") && !l.starts_with("fcm-test-models"))
-        .map(|l| {
-            if l.starts_with("members") {
-                "members = [\"fcm-symbolic\", \"fcm-codegen\", \"fcm-runtime\"]\n".to_string()
-            } else {
-                format!("{l}\n")
-            }
-        })
-        .collect();
+    let members: Vec<String> = CRATES.iter().map(|c| format!("{c:?}")).collect();
+    let mut workspace = format!(
+        "[workspace]\nmembers = [{}]\nresolver = \"2\"\n\n",
+        members.join(", ")
+    );
+    for l in tables.lines() {
+        let foreign =
+            l.starts_with("fcm") && !CRATES.iter().any(|c| l.starts_with(&format!("{c} ")));
+        if !foreign {
+            workspace.push_str(l);
+            workspace.push('\n');
+        }
+    }
     std::fs::write(ws.join("Cargo.toml"), format!("{workspace}\n{profiles}")).unwrap();
 
     let target = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("generator-copy-target");

@@ -4,6 +4,7 @@
 
 use std::path::Path;
 
+use fcm_runtime::model::{self, DOF, JET_REACTION_FORCE};
 use fcm_sim::integrate::{dopri5, dopri5_step, rk4, Dopri5Options, Dopri5Stats};
 use fcm_sim::jet::{DisturbanceModel, Jet};
 use fcm_sim::scenario::{load_scenarios, ControllerKind, RawExperiment, Scenario};
@@ -11,7 +12,6 @@ use fcm_sim::simulate::{
     simulate, Command, Controller, Disturbance, Integrator, Plant, Sampling, Setpoint, Settings,
 };
 use fcm_sim::trace::Trace;
-use fcm_runtime::model::{self, DOF, JET_REACTION_FORCE};
 
 fn scenarios_path() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("models/scenarios.toml")
@@ -336,7 +336,7 @@ fn the_paper_jet_reproduces_the_appendix_force_terms() {
     let mut rng = Lcg(13);
     for _ in 0..1000 {
         let q = [rng.angle(), rng.angle()];
-        let tau = fcm_test_models::fcm_paper::com_force_torque(&q, &[0.0, 0.0, 0.0, f, 0.0, 0.0]);
+        let tau = fcm_test_models::fcm_paper::com_force_torque(&q, &[[0.0; 3], [f, 0.0, 0.0]]);
         let appendix = appendix_force_terms(f, (0.1, 0.27556, -0.27556 / 2.0), &q);
         for j in 0..DOF {
             assert!(

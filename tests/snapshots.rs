@@ -9,8 +9,8 @@ mod common;
 
 use std::path::PathBuf;
 
-use fcm_model::load_model;
 use fcm_dynamics::{derive, DeriveOptions, Parameters};
+use fcm_model::load_model;
 
 fn settings() -> insta::Settings {
     let dir = std::env::var_os("FCM_SNAPSHOT_DIR").map_or_else(

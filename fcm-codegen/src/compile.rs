@@ -4,7 +4,7 @@ use std::io;
 use std::path::{Path, PathBuf};
 
 use fcm_dynamics::{derive_model, DeriveOptions};
-use fcm_model::{load_model, Chain, JointKind, Model, ModelError, ModelWarning};
+use fcm_model::{load_model, Chain, Model, ModelError, ModelWarning};
 
 use crate::generate::{generate, GeneratedCode, ModuleInfo};
 
@@ -65,6 +65,7 @@ pub struct Config {
     out_dir: Option<PathBuf>,
     file_name: String,
     options: DeriveOptions,
+    cargo_warnings: bool,
 }
 
 impl Default for Config {
@@ -81,6 +82,7 @@ impl Config {
             out_dir: None,
             file_name: "fcm_model.rs".to_string(),
             options: DeriveOptions::default(),
+            cargo_warnings: true,
         }
     }
 
@@ -108,6 +110,19 @@ impl Config {
         self
     }
 
+    /// Whether [`Config::compile`] in a build script shows the model's warnings as cargo
+    /// warnings (default `true`).
+    pub fn cargo_warnings(mut self, show: bool) -> Config {
+        self.cargo_warnings = show;
+        self
+    }
+
+    /// Names the generated module: the file becomes `<name>.rs`, which
+    /// `fcm_runtime::include_model!("<name>")` includes.
+    pub fn module(self, name: &str) -> Config {
+        self.file_name(&format!("{name}.rs"))
+    }
+
     /// Loads, derives and emits, in memory.
     pub fn generate(&self) -> Result<(Model, GeneratedCode), Error> {
         let model = load_model(&self.model)?;
@@ -121,14 +136,29 @@ impl Config {
 
     /// Generates and writes the file, only if its contents changed (so cargo does not
     /// rebuild needlessly). Nothing is written when the model is rejected.
+    ///
+    /// In a build script (no [`Config::out_dir`], so the output goes to `OUT_DIR`) it also
+    /// tells cargo to rerun when the model file changes, and shows the model's warnings as
+    /// cargo warnings.
     pub fn compile(&self) -> Result<Compiled, Error> {
+        let in_build_script = self.out_dir.is_none();
         let dir = match &self.out_dir {
             Some(d) => d.clone(),
             None => std::env::var_os("OUT_DIR")
                 .map(PathBuf::from)
                 .ok_or(Error::NoOutDir)?,
         };
+        if in_build_script {
+            println!("cargo:rerun-if-changed={}", self.model.display());
+        }
         let (model, code) = self.generate()?;
+        if in_build_script && self.cargo_warnings {
+            for w in &model.warnings {
+                for line in fcm_model::render_warning(w).lines() {
+                    println!("cargo:warning={line}");
+                }
+            }
+        }
         let path = dir.join(&self.file_name);
         let changed = write_if_changed(&path, code.code.as_bytes())?;
         Ok(Compiled {
@@ -156,11 +186,7 @@ pub fn module_info(model: &Model, source: &str) -> ModuleInfo {
         model_name: chain.name.clone(),
         joint_names: chain.joints.iter().map(|j| j.name.clone()).collect(),
         joint_limits: chain.joints.iter().map(|j| j.limits).collect(),
-        revolute: chain
-            .joints
-            .iter()
-            .map(|j| j.kind == JointKind::Revolute)
-            .collect(),
+        kinds: chain.joints.iter().map(|j| j.kind).collect(),
         constants,
     }
 }
@@ -196,7 +222,10 @@ pub fn render_compile_error(e: &Error) -> String {
         Error::Model(m) => fcm_model::render_error(m),
         other => format!(
             "error: {}\n",
-            fcm_model::diagnostic::visible(&other.to_string(), fcm_model::diagnostic::MAX_MESSAGE_LEN)
+            fcm_model::diagnostic::visible(
+                &other.to_string(),
+                fcm_model::diagnostic::MAX_MESSAGE_LEN
+            )
         ),
     }
 }

@@ -47,6 +47,8 @@ impl fmt::Display for OpCounts {
 /// The shape of a function's result.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Shape {
+    /// `R`.
+    Scalar,
     /// `[R; n]`.
     Vector(usize),
     /// `[[R; cols]; rows]`, row-major.
@@ -59,6 +61,7 @@ impl Shape {
     /// Number of scalars.
     pub fn len(&self) -> usize {
         match self {
+            Shape::Scalar => 1,
             Shape::Vector(n) => *n,
             Shape::Matrix(r, c) => r * c,
             Shape::Tuple(s) => s.iter().map(Shape::len).sum(),
@@ -72,6 +75,7 @@ impl Shape {
 
     fn type_tokens(&self) -> TokenStream {
         match self {
+            Shape::Scalar => quote!(R),
             Shape::Vector(n) => {
                 let n = Literal::usize_unsuffixed(*n);
                 quote!([R; #n])
@@ -89,6 +93,7 @@ impl Shape {
 
     fn value_tokens(&self, scalars: &mut impl Iterator<Item = TokenStream>) -> TokenStream {
         match self {
+            Shape::Scalar => scalars.next().unwrap_or_else(|| quote!(R::ZERO)),
             Shape::Vector(n) => {
                 let items: Vec<TokenStream> = scalars.take(*n).collect();
                 quote!([#(#items),*])
@@ -110,13 +115,15 @@ impl Shape {
     }
 }
 
-/// An argument: an array of symbols.
+/// An argument: an array of symbols, or an array of rows of `columns` symbols.
 #[derive(Clone, Debug)]
 pub struct Arg {
     /// The parameter name (`q`).
     pub name: String,
-    /// Its elements, in order.
+    /// Its elements, in order (row-major).
     pub symbols: Vec<Var>,
+    /// `Some(c)` for `&[[R; c]; len / c]`, `None` for `&[R; len]`.
+    pub columns: Option<usize>,
 }
 
 /// A function to emit.
@@ -132,6 +139,29 @@ pub struct Function {
     pub shape: Shape,
     /// The result's scalars, flattened row-major (tuple parts in order).
     pub outputs: Vec<Id>,
+}
+
+/// The parameters (`q: &[R; 2]`, ...) and the result type of `f`'s signature.
+pub fn signature(f: &Function) -> (Vec<TokenStream>, TokenStream) {
+    let params = f
+        .args
+        .iter()
+        .map(|arg| {
+            let name = format_ident!("{}", arg.name);
+            match arg.columns.filter(|&c| c > 0) {
+                None => {
+                    let n = Literal::usize_unsuffixed(arg.symbols.len());
+                    quote!(#name: &[R; #n])
+                }
+                Some(c) => {
+                    let rows = Literal::usize_unsuffixed(arg.symbols.len() / c);
+                    let c = Literal::usize_unsuffixed(c);
+                    quote!(#name: &[[R; #c]; #rows])
+                }
+            }
+        })
+        .collect();
+    (params, f.shape.type_tokens())
 }
 
 /// An emitted function.
@@ -420,17 +450,36 @@ pub fn emit_function(arena: &Arena, f: &Function) -> Emitted {
         } else {
             format_ident!("_{}", arg.name)
         };
-        params.push(quote!(#pname: &[R; #n]));
-        if any_used {
-            let pats = arg.symbols.iter().map(|s| {
-                if used.contains(s) {
-                    let id = format_ident!("{}", arena.symbol_name(*s));
-                    quote!(#id)
-                } else {
-                    quote!(_)
+        let pat = |s: &Var| {
+            if used.contains(s) {
+                let id = format_ident!("{}", arena.symbol_name(*s));
+                quote!(#id)
+            } else {
+                quote!(_)
+            }
+        };
+        match arg.columns.filter(|&c| c > 0) {
+            None => {
+                params.push(quote!(#pname: &[R; #n]));
+                if any_used {
+                    let pats = arg.symbols.iter().map(pat);
+                    unpack.push(quote!(let [#(#pats),*] = *#pname;));
                 }
-            });
-            unpack.push(quote!(let [#(#pats),*] = *#pname;));
+            }
+            Some(c) => {
+                let (rows, cols) = (
+                    Literal::usize_unsuffixed(arg.symbols.len() / c),
+                    Literal::usize_unsuffixed(c),
+                );
+                params.push(quote!(#pname: &[[R; #cols]; #rows]));
+                if any_used {
+                    let rows = arg.symbols.chunks(c).map(|row| {
+                        let pats = row.iter().map(pat);
+                        quote!([#(#pats),*])
+                    });
+                    unpack.push(quote!(let [#(#rows),*] = *#pname;));
+                }
+            }
         }
     }
 

@@ -2,11 +2,11 @@
 
 use std::fmt::Write as _;
 
-use fcm_dynamics::Derivation;
-use fcm_symbolic::Id;
+use fcm_dynamics::{Derivation, OUTPUTS};
+use fcm_model::JointKind;
 use quote::quote;
 
-use crate::emit::{emit_function, Arg, Function, OpCounts, Shape};
+use crate::emit::{emit_function, signature, Arg, Function, OpCounts, Shape};
 
 /// Facts about the model that the generated module states as constants and in its header.
 #[derive(Clone, Debug)]
@@ -20,8 +20,8 @@ pub struct ModuleInfo {
     pub joint_names: Vec<String>,
     /// Joint limits `[min, max]`, rad or m.
     pub joint_limits: Vec<[f64; 2]>,
-    /// `true` for revolute joints.
-    pub revolute: Vec<bool>,
+    /// Revolute or prismatic, per joint.
+    pub kinds: Vec<JointKind>,
     /// Further `f64` constants `(NAME, doc, value)` (e.g. the jet's reaction force).
     pub constants: Vec<(String, String, f64)>,
 }
@@ -35,151 +35,54 @@ pub struct GeneratedCode {
     pub counts: Vec<(String, OpCounts)>,
 }
 
-fn flat(m: &[Vec<Id>]) -> Vec<Id> {
-    m.iter().flatten().copied().collect()
+/// The emitted shape of a registry shape.
+fn shape(s: fcm_dynamics::Shape, dof: usize) -> Shape {
+    match s {
+        fcm_dynamics::Shape::Scalar => Shape::Scalar,
+        fcm_dynamics::Shape::Vector(d) => Shape::Vector(d.size(dof)),
+        fcm_dynamics::Shape::Matrix(r, c) => Shape::Matrix(r.size(dof), c.size(dof)),
+    }
 }
 
-/// The functions a derivation is emitted as.
+/// The functions a derivation is emitted as: one per entry of [`fcm_dynamics::OUTPUTS`],
+/// documented with its arguments' and result's units and layout.
 pub fn functions(d: &Derivation) -> Vec<Function> {
     let n = d.dof;
-    let s = &d.symbols;
-    let q = Arg {
-        name: "q".into(),
-        symbols: s.q.clone(),
-    };
-    let qd = Arg {
-        name: "qd".into(),
-        symbols: s.qd.clone(),
-    };
-    let qdd = Arg {
-        name: "qdd".into(),
-        symbols: s.qdd.clone(),
-    };
-    let f = Arg {
-        name: "f".into(),
-        symbols: s.force.to_vec(),
-    };
-    let mut mcg = flat(&d.mass_matrix);
-    mcg.extend(flat(&d.coriolis_matrix));
-    mcg.extend(d.gravity.iter().copied());
-    vec![
-        Function {
-            name: "mass_matrix".into(),
-            doc: "Joint-space inertia matrix `M(q)` (symmetric positive definite), kg m^2 \
-                  (or kg for prismatic rows and columns)."
-                .into(),
-            args: vec![q.clone()],
-            shape: Shape::Matrix(n, n),
-            outputs: flat(&d.mass_matrix),
-        },
-        Function {
-            name: "coriolis_matrix".into(),
-            doc: "Coriolis and centrifugal matrix `C(q, qd)` from the Christoffel symbols of \
-                  `M`, so that `Mdot - 2 C` is skew-symmetric."
-                .into(),
-            args: vec![q.clone(), qd.clone()],
-            shape: Shape::Matrix(n, n),
-            outputs: flat(&d.coriolis_matrix),
-        },
-        Function {
-            name: "coriolis_torque".into(),
-            doc: "Coriolis and centrifugal torques `C(q, qd) qd`.".into(),
-            args: vec![q.clone(), qd.clone()],
-            shape: Shape::Vector(n),
-            outputs: d.coriolis_torque.clone(),
-        },
-        Function {
-            name: "gravity".into(),
-            doc: "Gravity torques `G(q) = dP/dq`, N m (or N for prismatic joints).".into(),
-            args: vec![q.clone()],
-            shape: Shape::Vector(n),
-            outputs: d.gravity.clone(),
-        },
-        Function {
-            name: "potential_energy".into(),
-            doc: "Potential energy `P(q) = -sum_i m_i g . p_ci`, J (zero at the base origin)."
-                .into(),
-            args: vec![q.clone()],
-            shape: Shape::Vector(1),
-            outputs: vec![d.potential_energy],
-        },
-        Function {
-            name: "mass_coriolis_gravity".into(),
-            doc: "`(M(q), C(q, qd), G(q))` in one call, sharing subexpressions.".into(),
-            args: vec![q.clone(), qd.clone()],
-            shape: Shape::Tuple(vec![
-                Shape::Matrix(n, n),
-                Shape::Matrix(n, n),
-                Shape::Vector(n),
-            ]),
-            outputs: mcg,
-        },
-        Function {
-            name: "mass_matrix_and_bias".into(),
-            doc: "`(M(q), C(q, qd) qd + G(q))` in one call: what forward dynamics and \
-                  computed-torque control need."
-                .into(),
-            args: vec![q.clone(), qd.clone()],
-            shape: Shape::Tuple(vec![Shape::Matrix(n, n), Shape::Vector(n)]),
-            outputs: {
-                let mut v = flat(&d.mass_matrix);
-                v.extend(d.bias.iter().copied());
-                v
-            },
-        },
-        Function {
-            name: "inverse_dynamics".into(),
-            doc: "Joint torques `tau = M(q) qdd + C(q, qd) qd + G(q)`, fused.".into(),
-            args: vec![q.clone(), qd.clone(), qdd.clone()],
-            shape: Shape::Vector(n),
-            outputs: d.inverse_dynamics.clone(),
-        },
-        Function {
-            name: "tool_position".into(),
-            doc: "Position of the tool point (nozzle tip) in the base frame, m.".into(),
-            args: vec![q.clone()],
-            shape: Shape::Vector(3),
-            outputs: d.tool_position.to_vec(),
-        },
-        Function {
-            name: "tool_axis".into(),
-            doc: "Unit tool axis (jet direction) in the base frame.".into(),
-            args: vec![q.clone()],
-            shape: Shape::Vector(3),
-            outputs: d.tool_axis.to_vec(),
-        },
-        Function {
-            name: "tool_jacobian".into(),
-            doc: "Linear Jacobian of the tool point, 3 x n: `v_tool = J(q) qd`.".into(),
-            args: vec![q.clone()],
-            shape: Shape::Matrix(3, n),
-            outputs: flat(&d.tool_jacobian),
-        },
-        Function {
-            name: "tool_force_torque".into(),
-            doc: "Joint torques `J(q)^T f` of a force `f` (base frame, N) applied at the \
-                  tool point."
-                .into(),
-            args: vec![q.clone(), f],
-            shape: Shape::Vector(n),
-            outputs: d.tool_force_torque.clone(),
-        },
-        Function {
-            name: "com_force_torque".into(),
-            doc: "Joint torques `sum_k Jv_k(q)^T f_k` of one force per link (base frame, N), \
-                  `f[k]` applied at link `k`'s centre of mass."
-                .into(),
-            args: vec![
-                q,
-                Arg {
-                    name: "f".into(),
-                    symbols: s.link_forces.iter().flatten().copied().collect(),
-                },
-            ],
-            shape: Shape::Vector(n),
-            outputs: d.com_force_torque.clone(),
-        },
-    ]
+    OUTPUTS
+        .iter()
+        .map(|o| {
+            let args: Vec<Arg> = o
+                .inputs
+                .iter()
+                .map(|&i| Arg {
+                    name: i.name().into(),
+                    symbols: i.symbols(d),
+                    columns: match i.shape() {
+                        fcm_dynamics::Shape::Matrix(_, c) => Some(c.size(n)),
+                        _ => None,
+                    },
+                })
+                .collect();
+            let parts: Vec<Shape> = o.result.iter().map(|p| shape(p.shape, n)).collect();
+            let shape = match <[Shape; 1]>::try_from(parts.clone()) {
+                Ok([one]) => one,
+                Err(_) => Shape::Tuple(parts),
+            };
+            let mut doc = format!("{}\n", o.doc);
+            for i in o.inputs {
+                let _ = write!(doc, "\n- `{}`: {}", i.name(), i.doc());
+            }
+            let units: Vec<&str> = o.result.iter().map(|p| p.units).collect();
+            let _ = write!(doc, "\n- returns: {}", units.join("; "));
+            Function {
+                name: o.name.into(),
+                doc,
+                args,
+                shape,
+                outputs: (o.values)(d),
+            }
+        })
+        .collect()
 }
 
 /// `text` made safe inside a `//` comment: printable ASCII is kept, everything else
@@ -217,10 +120,13 @@ pub fn generate(d: &Derivation, info: &ModuleInfo) -> GeneratedCode {
         /// Joint limits `[min, max]`: rad for revolute joints, m for prismatic joints.
         pub const JOINT_LIMITS: [[f64; 2]; #n] = [#(#limits),*];
     });
-    let revolute = &info.revolute;
+    let kinds = info.kinds.iter().map(|k| match k {
+        JointKind::Revolute => quote!(fcm_runtime::JointKind::Revolute),
+        JointKind::Prismatic => quote!(fcm_runtime::JointKind::Prismatic),
+    });
     items.push(quote! {
-        /// `true` for revolute joints, `false` for prismatic joints.
-        pub const JOINT_IS_REVOLUTE: [bool; #n] = [#(#revolute),*];
+        /// Revolute or prismatic, base to tip.
+        pub const JOINT_KINDS: [fcm_runtime::JointKind; #n] = [#(#kinds),*];
     });
     for (name, doc, value) in &info.constants {
         let id = proc_macro2::Ident::new(name, proc_macro2::Span::call_site());
@@ -232,12 +138,35 @@ pub fn generate(d: &Derivation, info: &ModuleInfo) -> GeneratedCode {
         });
     }
     let mut counts = Vec::new();
+    let mut methods = Vec::new();
     for f in functions(d) {
         let e = emit_function(&d.arena, &f);
         counts.push((f.name.clone(), e.counts));
         items.push(e.tokens);
+        methods.push(method(&f));
     }
-    let file: syn::File = syn::parse2(quote!(#(#items)*)).expect("emitted tokens parse");
+    let model_doc = format!(
+        " The model `{}` as a type: [`fcm_runtime::Dynamics`] over the functions of this \
+         module, for code generic over robots (controllers, integrators, simulators).",
+        comment_text(&info.model_name)
+    );
+    items.push(quote! {
+        #[doc = #model_doc]
+        #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+        pub struct Model;
+
+        impl fcm_runtime::Dynamics<#n> for Model {
+            const NAME: &'static str = MODEL_NAME;
+            const JOINT_NAMES: [&'static str; #n] = JOINT_NAMES;
+            const JOINT_LIMITS: [[f64; 2]; #n] = JOINT_LIMITS;
+            const JOINT_KINDS: [fcm_runtime::JointKind; #n] = JOINT_KINDS;
+            #(#methods)*
+        }
+    });
+    let use_real = quote!(
+        use fcm_runtime::Real;
+    );
+    let file: syn::File = syn::parse2(quote!(#use_real #(#items)*)).expect("emitted tokens parse");
     let body = prettyplease::unparse(&file);
     let mut code = String::new();
     let _ = writeln!(
@@ -247,10 +176,7 @@ pub fn generate(d: &Derivation, info: &ModuleInfo) -> GeneratedCode {
         comment_text(&info.source),
         comment_text(&info.model_name)
     );
-    let _ = writeln!(
-        code,
-        "// change the model file and rebuild; review equation changes with `cargo insta review`."
-    );
+    let _ = writeln!(code, "// change the model file and rebuild.");
     let _ = writeln!(code, "//");
     let _ = writeln!(code, "// Operation counts per function:");
     let _ = writeln!(
@@ -268,4 +194,20 @@ pub fn generate(d: &Derivation, info: &ModuleInfo) -> GeneratedCode {
     code.push('\n');
     code.push_str(&body);
     GeneratedCode { code, counts }
+}
+
+/// The trait method of `f`: the same signature with `&self`, calling the free function.
+fn method(f: &Function) -> proc_macro2::TokenStream {
+    let name = proc_macro2::Ident::new(&f.name, proc_macro2::Span::call_site());
+    let (params, ret) = signature(f);
+    let args = f
+        .args
+        .iter()
+        .map(|a| proc_macro2::Ident::new(&a.name, proc_macro2::Span::call_site()));
+    quote! {
+        #[inline]
+        fn #name<R: Real>(&self, #(#params),*) -> #ret {
+            #name(#(#args),*)
+        }
+    }
 }

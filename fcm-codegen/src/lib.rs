@@ -19,7 +19,7 @@
 //!
 //! The pipeline is `fcm_model` (TOML with units -> [`fcm_model::Chain`]) ->
 //! `fcm_dynamics` (equations) -> [`lower`] (common subexpressions) -> [`emit`]
-//! (straight-line Rust) -> [`generate`] (module, header, formatting). [`print`] writes the
+//! (straight-line Rust) -> [`generate`] (module, header, formatting). [`mod@print`] writes the
 //! same programs as equations a person reviews (`fcm derive`), with the same names.
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]

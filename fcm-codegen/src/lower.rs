@@ -14,7 +14,7 @@ use fcm_symbolic::{Arena, Id, Node, Number, Var};
 pub struct Value(u32);
 
 impl Value {
-    /// Index in [`Program::ops`].
+    /// Index in the program's list of operations.
     pub fn index(self) -> usize {
         self.0 as usize
     }

@@ -5,8 +5,8 @@
 use std::collections::BTreeSet;
 
 use fcm_codegen::generate::{functions, generate};
-use fcm_model::{is_valid_name, parse_model};
 use fcm_dynamics::{derive, DeriveOptions};
+use fcm_model::{is_valid_name, parse_model};
 use proptest::prelude::*;
 
 /// A one-joint model with the three names given as TOML string literals.
@@ -33,6 +33,12 @@ fn items(code: &str) -> BTreeSet<String> {
         .map(|item| match item {
             syn::Item::Const(c) => c.ident.to_string(),
             syn::Item::Fn(f) => f.sig.ident.to_string(),
+            syn::Item::Struct(s) => s.ident.to_string(),
+            syn::Item::Use(_) => "use".to_string(),
+            syn::Item::Impl(i) => {
+                let t = i.trait_.as_ref().map(|t| &t.1);
+                format!("impl {}", quote::quote!(#t)).replace(' ', "")
+            }
             other => panic!("unexpected item {}", quote::quote!(#other)),
         })
         .collect()
@@ -48,7 +54,10 @@ fn expected_items() -> BTreeSet<String> {
         "DOF",
         "JOINT_NAMES",
         "JOINT_LIMITS",
-        "JOINT_IS_REVOLUTE",
+        "JOINT_KINDS",
+        "Model",
+        "use",
+        "implfcm_runtime::Dynamics<1>",
     ]
     .into_iter()
     .map(String::from)

@@ -13,9 +13,11 @@
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
 
-mod derive;
+mod derivation;
+mod outputs;
 
-pub use derive::{
-    derive, derive_model, try_derive, Derivation, DerivationTooLarge, DeriveOptions, Method, Parameters,
-    Symbols, MAX_WORK,
+pub use derivation::{
+    derive, derive_model, try_derive, Derivation, DerivationTooLarge, DeriveOptions, Method,
+    Parameters, Symbols, MAX_WORK,
 };
+pub use outputs::{output, Dim, Input, Output, Part, Printing, Shape, OUTPUTS};

@@ -3,13 +3,13 @@
 //!
 //! The paper's numbers and the edits that must be rejected are checked on the frozen copy
 //! `tests/models/fcm_paper.toml`, never on `models/fcm.toml`, the model a user edits (which
-//! is only checked to load: `FCM_MODEL` names another, relative to `fcm-runtime/`).
+//! is only checked to load: `FCM_MODEL` names another, relative to the workspace root).
 
 use std::path::PathBuf;
 
+use fcm_model::Number;
 use fcm_model::{load_model, parse_model, ModelError, MAX_JOINTS};
 use fcm_model::{Angle, Convention, JointKind};
-use fcm_model::Number;
 
 fn repo(path: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -118,7 +118,7 @@ fn paper_model_is_exact() {
 #[test]
 fn the_users_model_loads() {
     let path = match std::env::var_os("FCM_MODEL") {
-        Some(p) => repo("fcm-runtime").join(PathBuf::from(p)),
+        Some(p) => repo("").join(PathBuf::from(p)),
         None => repo("models/fcm.toml"),
     };
     let model = load_model(&path).unwrap_or_else(|e| panic!("{e}"));

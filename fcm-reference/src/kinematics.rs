@@ -2,7 +2,7 @@
 
 use crate::model::{RefJoint, RefModel};
 use fcm_model::{Convention, JointKind};
-use nalgebra::{DMatrix, Matrix3, Matrix4, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix4, Vector3};
 
 fn rot_z(c: f64, s: f64) -> Matrix4<f64> {
     let mut t = Matrix4::identity();
@@ -134,14 +134,23 @@ pub fn tool_axis(m: &RefModel, q: &[f64]) -> Vector3<f64> {
 /// # Panics
 /// If `q.len() != m.dof()`.
 pub fn tool_jacobian(m: &RefModel, q: &[f64]) -> DMatrix<f64> {
+    point_jacobian(m, q, m.tool.link, &m.tool.point)
+}
+
+/// The `3 x n` linear Jacobian of a point fixed to link `link` (given in that link's
+/// frame): `d p / dq`. Columns of joints beyond the link are zero.
+///
+/// # Panics
+/// If `q.len() != m.dof()` or `link >= m.dof()`.
+pub fn point_jacobian(m: &RefModel, q: &[f64], link: usize, point: &Vector3<f64>) -> DMatrix<f64> {
     let frames = forward_kinematics(m, q);
-    let t = frames[m.tool.link];
-    let p = rotation(&t) * m.tool.point + translation(&t);
+    let t = frames[link];
+    let p = rotation(&t) * point + translation(&t);
     let mut jac = DMatrix::zeros(3, m.dof());
     for (i, (z, o)) in joint_axes(m, &frames)
         .into_iter()
         .enumerate()
-        .take(m.tool.link + 1)
+        .take(link + 1)
     {
         let col = match m.joints[i].kind {
             JointKind::Revolute => z.cross(&(p - o)),
@@ -150,6 +159,20 @@ pub fn tool_jacobian(m: &RefModel, q: &[f64]) -> DMatrix<f64> {
         jac.set_column(i, &col);
     }
     jac
+}
+
+/// The joint torques `sum_k Jv_k^T f_k` of one force per link (base frame, N), `forces[k]`
+/// applied at link `k`'s centre of mass.
+///
+/// # Panics
+/// If `q.len() != m.dof()` or `forces.len() != m.dof()`.
+pub fn com_force_torque(m: &RefModel, q: &[f64], forces: &[Vector3<f64>]) -> DVector<f64> {
+    assert_eq!(forces.len(), m.dof(), "one force per link");
+    let mut tau = DVector::zeros(m.dof());
+    for (k, (link, f)) in m.links.iter().zip(forces).enumerate() {
+        tau += point_jacobian(m, q, k, &link.com).transpose() * f;
+    }
+    tau
 }
 
 /// The potential energy `P = -sum_i m_i g . p_ci` (zero at the base origin), J.

@@ -66,7 +66,8 @@ mod spatial;
 
 pub use jacobian_form::{coriolis_matrix, mass_matrix_derivatives, mass_matrix_jacobians};
 pub use kinematics::{
-    forward_kinematics, potential_energy, tool_axis, tool_jacobian, tool_position,
+    com_force_torque, forward_kinematics, point_jacobian, potential_energy, tool_axis,
+    tool_jacobian, tool_position,
 };
 pub use model::{RefJoint, RefLink, RefModel, RefTool};
 pub use spatial::{crba, forward_dynamics, gravity, kinetic_energy, rnea};

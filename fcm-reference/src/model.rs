@@ -1,7 +1,7 @@
 //! [`RefModel`]: an `f64` copy of a [`Chain`], converted once up front.
 
-use fcm_model::{Angle, Chain, Convention, JointKind};
 use fcm_model::Number;
+use fcm_model::{Angle, Chain, Convention, JointKind};
 use nalgebra::{Matrix3, Vector3};
 
 /// One D-H row in `f64`.

@@ -1,9 +1,9 @@
 //! Every algorithm of fcm-reference checked against a second algorithm, finite differences or
 //! a closed form, on random states of a few chains built in code.
 
-use fcm_reference::*;
-use fcm_model::{Angle, Chain, Convention, Joint, JointKind, Link, Tool};
 use fcm_model::Number;
+use fcm_model::{Angle, Chain, Convention, Joint, JointKind, Link, Tool};
+use fcm_reference::*;
 use nalgebra::{DMatrix, DVector, Vector3};
 
 const STATES: usize = 200;

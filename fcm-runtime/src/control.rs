@@ -1,64 +1,70 @@
-//! The paper's joint controllers on the generated model: PD (Eq. 11) and sliding mode
-//! (Eq. 12-16). Gains are plain data, filled from the model file by the caller.
+//! Joint controllers for any generated model ([`Dynamics`]): PD (the paper's Eq. 11) and
+//! sliding mode (Eq. 12-16). Gains are plain data, filled by the caller (e.g. from a
+//! scenario file).
 
-use crate::model::{self, DOF};
-use crate::Real;
+use crate::{Dynamics, Real};
 
 /// A desired joint-space state.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Desired<R> {
+pub struct Desired<R, const N: usize> {
     /// Positions.
-    pub q: [R; DOF],
+    pub q: [R; N],
     /// Velocities.
-    pub qd: [R; DOF],
+    pub qd: [R; N],
     /// Accelerations.
-    pub qdd: [R; DOF],
+    pub qdd: [R; N],
 }
 
 /// PD gains per joint.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PdGains<R> {
+pub struct PdGains<R, const N: usize> {
     /// Proportional gains, N m/rad.
-    pub kp: [R; DOF],
+    pub kp: [R; N],
     /// Derivative gains, N m s/rad.
-    pub kd: [R; DOF],
+    pub kd: [R; N],
 }
 
-/// PD control, paper Eq. 11: `tau = Kp e + Kd edot`, `e = q_des - q`.
+/// PD control, paper Eq. 11: `tau = Kp e + Kd edot`, `e = q_des - q`. It needs no model.
 #[must_use]
-pub fn pd<R: Real>(gains: &PdGains<R>, q: &[R; DOF], qd: &[R; DOF], des: &Desired<R>) -> [R; DOF] {
-    core::array::from_fn(|i| gains.kp[i] * (des.q[i] - q[i]) + gains.kd[i] * (des.qd[i] - qd[i]))
+pub fn pd<R: Real, const N: usize>(
+    gains: &PdGains<R, N>,
+    q: &[R; N],
+    qd: &[R; N],
+    q_des: &[R; N],
+    qd_des: &[R; N],
+) -> [R; N] {
+    core::array::from_fn(|i| gains.kp[i] * (q_des[i] - q[i]) + gains.kd[i] * (qd_des[i] - qd[i]))
 }
 
 /// Sliding-mode parameters per joint.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SmcGains<R> {
+pub struct SmcGains<R, const N: usize> {
     /// Sliding-surface slope `lambda > 0`, 1/s.
-    pub lambda: [R; DOF],
+    pub lambda: [R; N],
     /// Switching gain `K`, N m.
-    pub k: [R; DOF],
+    pub k: [R; N],
     /// Boundary-layer thickness `phi > 0`, rad/s.
-    pub phi: [R; DOF],
+    pub phi: [R; N],
 }
 
 /// What the sliding-mode controller's model knows.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SmcModel<R> {
+pub struct SmcModel<R, const N: usize> {
     /// Factor on the nominal masses and inertias (1 = the true model). Scaling every mass
     /// and inertia by `k` scales `M`, `C` and `G` by exactly `k`.
     pub scale: R,
     /// The external joint torques the controller compensates, `J^T F` in Eq. 15 (the
     /// paper's variant passes the known jet torque, the robust variant zeros).
-    pub known_external_torque: [R; DOF],
+    pub known_external_torque: [R; N],
 }
 
 /// Output of [`smc`].
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SmcOutput<R> {
+pub struct SmcOutput<R, const N: usize> {
     /// Joint torques.
-    pub tau: [R; DOF],
+    pub tau: [R; N],
     /// The sliding variable `s = (qd - qd_des) + lambda (q - q_des)`.
-    pub s: [R; DOF],
+    pub s: [R; N],
 }
 
 /// `sat(x)`: `x` clipped to `[-1, 1]`.
@@ -72,14 +78,15 @@ pub fn sat<R: Real>(x: R) -> R {
 ///
 /// Prepares the constants on every call; a fixed-rate loop builds an [`Smc`] once instead.
 #[must_use]
-pub fn smc<R: Real>(
-    gains: &SmcGains<R>,
-    nominal: &SmcModel<R>,
-    q: &[R; DOF],
-    qd: &[R; DOF],
-    des: &Desired<R>,
-) -> SmcOutput<R> {
-    Smc::new(gains, nominal.scale).torque(q, qd, des, &nominal.known_external_torque)
+pub fn smc<R: Real, const N: usize>(
+    model: &impl Dynamics<N>,
+    gains: &SmcGains<R, N>,
+    nominal: &SmcModel<R, N>,
+    q: &[R; N],
+    qd: &[R; N],
+    des: &Desired<R, N>,
+) -> SmcOutput<R, N> {
+    Smc::new(gains, nominal.scale).torque(model, q, qd, des, &nominal.known_external_torque)
 }
 
 /// The sliding-mode law of [`smc`] with its constants prepared once, for a control loop:
@@ -87,19 +94,19 @@ pub fn smc<R: Real>(
 /// division), a unit `scale` costs nothing, and `M a + C qd + G` is the generated, fused
 /// `inverse_dynamics`, which skips the structural zeros of `M`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Smc<R> {
-    lambda: [R; DOF],
-    k: [R; DOF],
-    k_over_phi: [R; DOF],
+pub struct Smc<R, const N: usize> {
+    lambda: [R; N],
+    k: [R; N],
+    k_over_phi: [R; N],
     /// `None` for a unit scale.
     scale: Option<R>,
 }
 
-impl<R: Real> Smc<R> {
+impl<R: Real, const N: usize> Smc<R, N> {
     /// The law for `gains` (all positive, as the model loader checks) on a nominal model
     /// scaled by `scale` ([`SmcModel::scale`]).
     #[must_use]
-    pub fn new(gains: &SmcGains<R>, scale: R) -> Self {
+    pub fn new(gains: &SmcGains<R, N>, scale: R) -> Self {
         Smc {
             lambda: gains.lambda,
             k: gains.k,
@@ -108,21 +115,22 @@ impl<R: Real> Smc<R> {
         }
     }
 
-    /// The torque at `(q, qd)` tracking `des`, compensating `known_external_torque`
-    /// ([`SmcModel::known_external_torque`]).
+    /// The torque at `(q, qd)` tracking `des` on the nominal `model`, compensating
+    /// `known_external_torque` ([`SmcModel::known_external_torque`]).
     #[must_use]
     pub fn torque(
         &self,
-        q: &[R; DOF],
-        qd: &[R; DOF],
-        des: &Desired<R>,
-        known_external_torque: &[R; DOF],
-    ) -> SmcOutput<R> {
-        let ev: [R; DOF] = core::array::from_fn(|i| qd[i] - des.qd[i]);
-        let s: [R; DOF] = core::array::from_fn(|i| ev[i] + self.lambda[i] * (q[i] - des.q[i]));
+        model: &impl Dynamics<N>,
+        q: &[R; N],
+        qd: &[R; N],
+        des: &Desired<R, N>,
+        known_external_torque: &[R; N],
+    ) -> SmcOutput<R, N> {
+        let ev: [R; N] = core::array::from_fn(|i| qd[i] - des.qd[i]);
+        let s: [R; N] = core::array::from_fn(|i| ev[i] + self.lambda[i] * (q[i] - des.q[i]));
         // a = qdd_des - lambda (qd - qd_des), the acceleration that keeps s constant
-        let a: [R; DOF] = core::array::from_fn(|i| des.qdd[i] - self.lambda[i] * ev[i]);
-        let id = model::inverse_dynamics(q, qd, &a);
+        let a: [R; N] = core::array::from_fn(|i| des.qdd[i] - self.lambda[i] * ev[i]);
+        let id = model.inverse_dynamics(q, qd, &a);
         let tau = core::array::from_fn(|i| {
             let nominal = match self.scale {
                 None => id[i],
@@ -137,6 +145,7 @@ impl<R: Real> Smc<R> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::{self, Model, DOF};
 
     #[test]
     fn smc_on_the_surface_is_computed_torque() {
@@ -156,7 +165,7 @@ mod tests {
             scale: 1.0,
             known_external_torque: [0.0; DOF],
         };
-        let out = smc(&gains, &nominal, &q, &qd, &des);
+        let out = smc(&Model, &gains, &nominal, &q, &qd, &des);
         let tau = model::inverse_dynamics(&q, &qd, &des.qdd);
         for ((s, got), want) in out.s.iter().zip(out.tau).zip(tau) {
             assert_eq!(*s, 0.0);
@@ -188,7 +197,7 @@ mod tests {
                     scale,
                     known_external_torque: ext,
                 };
-                let out = smc(&gains, &nominal, &q, &qd, &des);
+                let out = smc(&Model, &gains, &nominal, &q, &qd, &des);
                 let (m, bias) = model::mass_matrix_and_bias(&q, &qd);
                 for r in 0..DOF {
                     let ev = qd[r] - des.qd[r];
@@ -257,7 +266,7 @@ mod tests {
             qd: [1.0; DOF],
             qdd: [0.0; DOF],
         };
-        let tau = pd(&gains, &[0.0; DOF], &[0.0; DOF], &des);
+        let tau = pd(&gains, &[0.0; DOF], &[0.0; DOF], &des.q, &des.qd);
         assert_eq!(tau, [5.0; DOF]);
         assert_eq!(sat(3.0), 1.0);
         assert_eq!(sat(-3.0), -1.0);

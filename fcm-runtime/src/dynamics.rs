@@ -1,7 +1,6 @@
-//! Forward dynamics of the generated model: `qdd = M(q)^-1 (tau - C(q, qd) qd - G(q))`.
+//! Forward dynamics of any generated model: `qdd = M(q)^-1 (tau - C(q, qd) qd - G(q))`.
 
-use crate::model::{self, DOF};
-use crate::Real;
+use crate::{Dynamics, Real};
 
 /// Solves `m x = b` for a symmetric positive definite `m` by Cholesky decomposition;
 /// `None` if `m` is not positive definite (or not finite).
@@ -50,15 +49,21 @@ pub fn solve_spd<R: Real, const N: usize>(m: &[[R; N]; N], b: &[R; N]) -> Option
 /// Joint accelerations under the joint torques `tau` (which include any external
 /// torques); `None` if `M(q)` is not positive definite (it is, for any valid model).
 #[must_use]
-pub fn forward_dynamics<R: Real>(q: &[R; DOF], qd: &[R; DOF], tau: &[R; DOF]) -> Option<[R; DOF]> {
-    let (m, bias) = model::mass_matrix_and_bias(q, qd);
-    let rhs: [R; DOF] = core::array::from_fn(|i| tau[i] - bias[i]);
+pub fn forward_dynamics<R: Real, const N: usize>(
+    model: &impl Dynamics<N>,
+    q: &[R; N],
+    qd: &[R; N],
+    tau: &[R; N],
+) -> Option<[R; N]> {
+    let (m, bias) = model.mass_matrix_and_bias(q, qd);
+    let rhs: [R; N] = core::array::from_fn(|i| tau[i] - bias[i]);
     solve_spd(&m, &rhs)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::{self, Model, DOF};
 
     #[test]
     fn solves_and_rejects() {
@@ -76,7 +81,7 @@ mod tests {
         let qd = [1.1, -0.4];
         let qdd = [2.0, -3.0];
         let tau = model::inverse_dynamics(&q, &qd, &qdd);
-        let back = forward_dynamics(&q, &qd, &tau).unwrap();
+        let back = forward_dynamics(&Model, &q, &qd, &tau).unwrap();
         for i in 0..DOF {
             assert!((back[i] - qdd[i]).abs() < 1e-12, "{back:?}");
         }

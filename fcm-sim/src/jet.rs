@@ -137,8 +137,8 @@ impl Jet {
                 model::tool_force_torque(q, &[-f * a[0], -f * a[1], -f * a[2]])
             }
             DisturbanceModel::Paper => {
-                let mut forces = [0.0; 3 * DOF];
-                forces[3 * (DOF - 1)] = self.magnitude(t);
+                let mut forces = [[0.0; 3]; DOF];
+                forces[DOF - 1][0] = self.magnitude(t);
                 model::com_force_torque(q, &forces)
             }
         }

@@ -3,7 +3,7 @@
 //! [`scenario`] reads the experiments of `models/scenarios.toml` (PD and SMC, without and
 //! with the water jet, and a robust SMC), [`simulate`] runs each closed loop (controller
 //! sampled with zero-order hold, plant integrated by [`integrate`]'s RK4 or Dormand-Prince,
-//! the jet of [`jet`] as the disturbance), and [`run`] writes one CSV per experiment
+//! the jet of [`jet`] as the disturbance), and [`write_outputs`] writes one CSV per experiment
 //! ([`csv`]), the figures ([`plot`]) and the summary table ([`summary`]).
 //!
 //! ```no_run

@@ -64,7 +64,8 @@ use fcm_runtime::model::{self, DOF};
 use super::integrate::Dopri5Options;
 use super::jet::{DisturbanceModel, Jet, Ramp};
 use super::simulate::{
-    self, CannonPlant, Integrator, JetDisturbance, PdController, Sampling, Settings, SmcController,
+    self, Integrator, JetDisturbance, PdController, RigidBodyPlant, Sampling, Settings,
+    SmcController,
 };
 use super::trace::Trace;
 
@@ -163,9 +164,9 @@ pub struct Scenario {
     /// SMC's factor on the nominal masses and inertias.
     pub nominal_scale: f64,
     /// PD gains of the model file.
-    pub pd: Option<PdGains<f64>>,
+    pub pd: Option<PdGains<f64, DOF>>,
     /// SMC parameters of the model file.
-    pub smc: Option<SmcGains<f64>>,
+    pub smc: Option<SmcGains<f64, DOF>>,
     /// The jet (its model is `none` without a disturbance).
     pub jet: Jet,
     /// Loop settings.
@@ -184,7 +185,7 @@ impl Scenario {
             ControllerKind::Pd => {
                 let gains = self.pd.ok_or_else(|| missing(&self.name, "pd"))?;
                 simulate::simulate(
-                    &CannonPlant,
+                    &RigidBodyPlant(model::Model),
                     &PdController(gains),
                     &disturbance,
                     trajectory,
@@ -195,12 +196,13 @@ impl Scenario {
             ControllerKind::Smc | ControllerKind::SmcRobust => {
                 let gains = self.smc.ok_or_else(|| missing(&self.name, "smc"))?;
                 let c = SmcController {
+                    model: model::Model,
                     gains,
                     nominal_scale: self.nominal_scale,
                     knows_disturbance: self.controller == ControllerKind::Smc,
                 };
                 simulate::simulate(
-                    &CannonPlant,
+                    &RigidBodyPlant(model::Model),
                     &c,
                     &disturbance,
                     trajectory,

@@ -3,12 +3,12 @@
 //!
 //! [`simulate`] is generic over a small [`Plant`], [`Controller`] and [`Disturbance`], so
 //! the same loop that runs the cannon also runs linear plants whose response is known in
-//! closed form (the tests do that). [`CannonPlant`], [`PdController`], [`SmcController`]
+//! closed form (the tests do that). [`RigidBodyPlant`], [`PdController`], [`SmcController`]
 //! and [`JetDisturbance`] are the paper's pieces on the generated model.
 
 use fcm_runtime::control::{self, Desired, PdGains, SmcGains, SmcModel};
-use fcm_runtime::dynamics;
 use fcm_runtime::model::DOF;
+use fcm_runtime::{dynamics, Dynamics};
 
 use super::integrate::{self, Dopri5Options, Dopri5Stats, IntegrateError};
 use super::jet::Jet;
@@ -353,55 +353,45 @@ where
     Ok(run)
 }
 
-/// The generated model of `models/fcm.toml` as a plant.
+/// A generated model ([`Dynamics`]) as a plant: the forward dynamics of its rigid-body
+/// equations.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct CannonPlant;
+pub struct RigidBodyPlant<D>(pub D);
 
-impl Plant<DOF> for CannonPlant {
+impl<const N: usize, D: Dynamics<N>> Plant<N> for RigidBodyPlant<D> {
     #[inline]
-    fn acceleration(
-        &self,
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        tau: &[f64; DOF],
-    ) -> Option<[f64; DOF]> {
-        dynamics::forward_dynamics(q, qd, tau)
+    fn acceleration(&self, q: &[f64; N], qd: &[f64; N], tau: &[f64; N]) -> Option<[f64; N]> {
+        dynamics::forward_dynamics(&self.0, q, qd, tau)
     }
 }
 
-fn desired(des: &Setpoint<DOF>) -> Desired<f64> {
-    Desired {
-        q: des.q,
-        qd: des.qd,
-        qdd: des.qdd,
-    }
-}
-
-/// PD control (paper Eq. 11) on the cannon.
+/// PD control (paper Eq. 11).
 #[derive(Clone, Copy, Debug)]
-pub struct PdController(pub PdGains<f64>);
+pub struct PdController<const N: usize>(pub PdGains<f64, N>);
 
-impl Controller<DOF> for PdController {
+impl<const N: usize> Controller<N> for PdController<N> {
     #[inline]
     fn command(
         &self,
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        des: &Setpoint<DOF>,
-        _tau_ext: &[f64; DOF],
-    ) -> Command<DOF> {
+        q: &[f64; N],
+        qd: &[f64; N],
+        des: &Setpoint<N>,
+        _tau_ext: &[f64; N],
+    ) -> Command<N> {
         Command {
-            tau: control::pd(&self.0, q, qd, &desired(des)),
+            tau: control::pd(&self.0, q, qd, &des.q, &des.qd),
             s: None,
         }
     }
 }
 
-/// Sliding-mode control (paper Eq. 12-16) on the cannon.
+/// Sliding-mode control (paper Eq. 12-16) on the nominal model `D`.
 #[derive(Clone, Copy, Debug)]
-pub struct SmcController {
+pub struct SmcController<D, const N: usize> {
+    /// The controller's model.
+    pub model: D,
     /// `lambda`, `K`, `phi`.
-    pub gains: SmcGains<f64>,
+    pub gains: SmcGains<f64, N>,
     /// Factor on the nominal masses and inertias (1: the true model).
     pub nominal_scale: f64,
     /// `true`: the paper's variant, which compensates the true external torque at the sample
@@ -409,15 +399,15 @@ pub struct SmcController {
     pub knows_disturbance: bool,
 }
 
-impl Controller<DOF> for SmcController {
+impl<const N: usize, D: Dynamics<N>> Controller<N> for SmcController<D, N> {
     #[inline]
     fn command(
         &self,
-        q: &[f64; DOF],
-        qd: &[f64; DOF],
-        des: &Setpoint<DOF>,
-        tau_ext: &[f64; DOF],
-    ) -> Command<DOF> {
+        q: &[f64; N],
+        qd: &[f64; N],
+        des: &Setpoint<N>,
+        tau_ext: &[f64; N],
+    ) -> Command<N> {
         // Eq. 7 puts the jet on the right-hand side (tau + J^T F), so cancelling it is
         // tau = ... - J^T F: the runtime's law subtracts `known_external_torque`.
         let nominal = SmcModel {
@@ -425,10 +415,15 @@ impl Controller<DOF> for SmcController {
             known_external_torque: if self.knows_disturbance {
                 *tau_ext
             } else {
-                [0.0; DOF]
+                [0.0; N]
             },
         };
-        let out = control::smc(&self.gains, &nominal, q, qd, &desired(des));
+        let desired = Desired {
+            q: des.q,
+            qd: des.qd,
+            qdd: des.qdd,
+        };
+        let out = control::smc(&self.model, &self.gains, &nominal, q, qd, &desired);
         Command {
             tau: out.tau,
             s: Some(out.s),

@@ -30,5 +30,7 @@ pub use expr::{Arena, Display, Id, Node, Var, VarKind};
 pub use fcm_number::{Number, Rational};
 pub use parse::{parse, ParseError, MAX_DEPTH, MAX_EXPONENT};
 pub use poly::{mono_mul, Monomial, Poly, SinPartner};
-pub use simplify::{degree, format_poly, monomial_expr, needs_parentheses, sin_partner, Simplifier};
+pub use simplify::{
+    degree, format_poly, monomial_expr, needs_parentheses, sin_partner, Simplifier,
+};
 pub use trig::{expand_trig, TrigExpander, MAX_MULTIPLE};

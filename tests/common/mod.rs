@@ -6,8 +6,8 @@
 use std::f64::consts::{PI, TAU};
 use std::path::{Path, PathBuf};
 
-use fcm_reference::RefModel;
 use fcm_model::Chain;
+use fcm_reference::RefModel;
 use fcm_test_models::Real;
 use nalgebra::{DMatrix, DVector};
 

@@ -2,7 +2,7 @@
 //! `OUT_DIR/modules.rs`: which model file (absolute path) each module was compiled from.
 //!
 //! The user's model (modules `fcm` and `fcm_recursive`) is `models/fcm.toml`, or the file
-//! named by `FCM_MODEL` (relative paths from `fcm-runtime/`), as for fcm-runtime's build
+//! named by `FCM_MODEL` (relative paths from the workspace root), as for fcm-runtime's build
 //! script, so that `FCM_MODEL=... cargo test` checks one model throughout.
 
 use std::path::PathBuf;
@@ -12,7 +12,7 @@ fn main() {
     let workspace = root.join("../..");
     println!("cargo:rerun-if-env-changed=FCM_MODEL");
     let user = match std::env::var_os("FCM_MODEL") {
-        Some(p) => workspace.join("fcm-runtime").join(PathBuf::from(p)),
+        Some(p) => workspace.join(PathBuf::from(p)),
         None => workspace.join("models/fcm.toml"),
     };
     use fcm_dynamics::Method::{Auto, Recursive};
@@ -59,6 +59,8 @@ fn main() {
         let result = fcm_codegen::Config::new()
             .model(&path)
             .method(*method)
+            // the test models' accepted oddities (the PUMA's massless link) are known
+            .cargo_warnings(false)
             .file_name(&format!("{name}.rs"))
             .compile();
         if let Err(e) = result {

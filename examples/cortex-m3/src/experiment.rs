@@ -10,7 +10,7 @@
 //! * Controller: the paper's SMC (Eq. 12-16) on the generated `M`, `C qd + G`, compensating
 //!   the known jet torque at the sample, at [`CONTROL_HZ`] with zero-order hold.
 //! * Jet (model `paper`): the force `(+F, 0, 0)` in the base frame at link 2's centre of
-//!   mass, `F = JET_REACTION_FORCE`, i.e. `tau_ext = com_force_torque(q, [0,0,0, F,0,0])`.
+//!   mass, `F = JET_REACTION_FORCE`, i.e. `tau_ext = com_force_torque(q, [[0, 0, 0], [F, 0, 0]])`.
 //! * Plant: the generated forward dynamics under `tau + tau_ext(q)`, RK4 with [`SUBSTEPS`]
 //!   steps per control period.
 
@@ -85,7 +85,7 @@ pub struct Summary<R> {
 
 /// The SMC gains in `R`.
 #[inline(always)]
-pub fn gains<R: Real>() -> SmcGains<R> {
+pub fn gains<R: Real>() -> SmcGains<R, DOF> {
     SmcGains {
         lambda: LAMBDA.map(R::lit),
         k: K.map(R::lit),
@@ -95,7 +95,7 @@ pub fn gains<R: Real>() -> SmcGains<R> {
 
 /// The desired state at `t`: `q_des = A (sin wt, cos wt)` and its derivatives.
 #[inline(always)]
-pub fn desired<R: Real>(t: R) -> Desired<R> {
+pub fn desired<R: Real>(t: R) -> Desired<R, DOF> {
     let a = R::lit(AMPLITUDE);
     let w = R::lit(OMEGA);
     let (s, c) = (w * t).sin_cos();
@@ -112,12 +112,12 @@ pub fn desired<R: Real>(t: R) -> Desired<R> {
 #[inline(always)]
 pub fn jet_torque<R: Real>(q: &[R; DOF]) -> [R; DOF] {
     let z = R::ZERO;
-    model::com_force_torque(q, &[z, z, z, R::lit(model::JET_REACTION_FORCE), z, z])
+    model::com_force_torque(q, &[[z, z, z], [R::lit(model::JET_REACTION_FORCE), z, z]])
 }
 
 /// The paper's SMC law on the exact model (scale 1), prepared once before the loop.
 #[inline(always)]
-pub fn law<R: Real>() -> Smc<R> {
+pub fn law<R: Real>() -> Smc<R, DOF> {
     Smc::new(&gains(), R::ONE)
 }
 
@@ -125,18 +125,18 @@ pub fn law<R: Real>() -> Smc<R> {
 /// compensating the known jet torque), and the desired state it tracked.
 #[inline(always)]
 pub fn control_step<R: Real>(
-    law: &Smc<R>,
+    law: &Smc<R, DOF>,
     t: R,
     x: &State<R>,
     probe: &mut impl Probe,
-) -> ([R; DOF], Desired<R>) {
+) -> ([R; DOF], Desired<R, DOF>) {
     let q = [x[0], x[1]];
     let qd = [x[2], x[3]];
     let des = desired(t);
     probe.mark(Some(Phase::Trajectory));
     let known_external_torque = jet_torque(&q);
     probe.mark(Some(Phase::JetTorque));
-    let out = law.torque(&q, &qd, &des, &known_external_torque);
+    let out = law.torque(&model::Model, &q, &qd, &des, &known_external_torque);
     probe.mark(Some(Phase::Smc));
     (out.tau, des)
 }
@@ -150,7 +150,7 @@ pub fn plant_step<R: Real>(t: R, x: &State<R>, tau: &[R; DOF], dt: R, ok: &mut b
         let qd = [x[2], x[3]];
         let ext = jet_torque(&q);
         let applied = [tau[0] + ext[0], tau[1] + ext[1]];
-        let qdd = match dynamics::forward_dynamics(&q, &qd, &applied) {
+        let qdd = match dynamics::forward_dynamics(&model::Model, &q, &qd, &applied) {
             Some(qdd) => qdd,
             None => {
                 *ok = false;
@@ -184,7 +184,7 @@ pub fn run<R: Real>(steps: u32, probe: &mut impl Probe) -> Summary<R> {
     let mut peak_abs_tau = [R::ZERO; DOF];
     let mut ok = true;
     let law = law::<R>();
-    let track = |x: &State<R>, des: &Desired<R>, max: &mut [R; DOF]| {
+    let track = |x: &State<R>, des: &Desired<R, DOF>, max: &mut [R; DOF]| {
         for i in 0..DOF {
             let e = (x[i] - des.q[i]).abs();
             // `!(e <= max)` also records a NaN, so a diverged run cannot look good

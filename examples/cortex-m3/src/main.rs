@@ -160,17 +160,17 @@ fn stack_used(bottom: usize, sp: usize) -> usize {
 
 /// One control step on the measured state: trajectory, known jet torque, SMC.
 #[inline(never)]
-fn one_control_step(law: &Smc<f32>, t: f32, x: &State<f32>) -> [f32; 2] {
+fn one_control_step(law: &Smc<f32, 2>, t: f32, x: &State<f32>) -> [f32; 2] {
     experiment::control_step(law, t, x, &mut ()).0
 }
 
 /// The SMC law alone on the generated model (`inverse_dynamics` + Eq. 12-16): what the
 /// firmware of the paper's controller runs per step besides its trajectory and sensors.
 #[inline(never)]
-fn one_smc(law: &Smc<f32>, x: &State<f32>, des: &Desired<f32>, ext: &[f32; 2]) -> [f32; 2] {
+fn one_smc(law: &Smc<f32, 2>, x: &State<f32>, des: &Desired<f32, 2>, ext: &[f32; 2]) -> [f32; 2] {
     let q = [x[0], x[1]];
     let qd = [x[2], x[3]];
-    law.torque(&q, &qd, des, ext).tau
+    law.torque(&fcm_runtime::model::Model, &q, &qd, des, ext).tau
 }
 
 /// One control period of the plant (RK4 on the generated forward dynamics and jet torque).

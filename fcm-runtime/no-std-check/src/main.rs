@@ -1,4 +1,5 @@
-//! A bare-metal binary that calls every generated function of `fcm_runtime::model`, and
+//! A bare-metal binary that calls every generated function of `fcm_runtime::model` (every
+//! output of the registry, checked by tests/registry.rs), and
 //! the runtime's dynamics, controllers and integrator, in `f32` and `f64`.
 //!
 //! * It is `#![no_std]` and links for `thumbv7em-none-eabihf` / `thumbv7m-none-eabi`, so
@@ -15,7 +16,7 @@
 use core::mem::{size_of, MaybeUninit};
 use core::ptr::{addr_of, addr_of_mut, read_volatile, write_volatile};
 
-use fcm_runtime::{control, dynamics, integrate, model, Real};
+use fcm_runtime::{control, dynamics, integrate, model, Dynamics, Real};
 
 const N: usize = model::DOF;
 
@@ -44,35 +45,40 @@ fn sink<T: Copy>(v: T) {
     unsafe { write_volatile(addr_of_mut!(FCM_OUTPUT).cast::<T>(), v) }
 }
 
-/// Calls every generated function once on inputs read from `base`.
+/// Calls every generated function once (through [`Dynamics`], whose methods are the
+/// registry's outputs, one for one) on inputs read from `base`, and the runtime's code on
+/// top of the model.
 #[inline(never)]
 unsafe fn exercise<R: Real>(base: *const R) {
     let q: [R; N] = input(base, 0);
     let qd: [R; N] = input(base, N);
     let qdd: [R; N] = input(base, 2 * N);
     let f: [R; 3] = input(base, 3 * N);
+    let forces: [[R; 3]; N] = core::array::from_fn(|k| [f[0], f[1], qdd[k]]);
+    let model = &model::Model;
 
-    sink(model::mass_matrix(&q));
-    sink(model::coriolis_matrix(&q, &qd));
-    sink(model::coriolis_torque(&q, &qd));
-    sink(model::gravity(&q));
-    sink(model::potential_energy(&q));
-    sink(model::mass_coriolis_gravity(&q, &qd));
-    sink(model::inverse_dynamics(&q, &qd, &qdd));
-    sink(model::tool_position(&q));
-    sink(model::tool_axis(&q));
-    sink(model::tool_jacobian(&q));
-    sink(model::tool_force_torque(&q, &f));
-    sink(model::mass_matrix_and_bias(&q, &qd));
+    sink(model.mass_matrix(&q));
+    sink(model.coriolis_matrix(&q, &qd));
+    sink(model.coriolis_torque(&q, &qd));
+    sink(model.gravity(&q));
+    sink(model.potential_energy(&q));
+    sink(model.mass_coriolis_gravity(&q, &qd));
+    sink(model.mass_matrix_and_bias(&q, &qd));
+    sink(model.inverse_dynamics(&q, &qd, &qdd));
+    sink(model.tool_position(&q));
+    sink(model.tool_axis(&q));
+    sink(model.tool_jacobian(&q));
+    sink(model.tool_force_torque(&q, &f));
+    sink(model.com_force_torque(&q, &forces));
 
     // the runtime's own code on top of the model: forward dynamics, controllers, RK4
-    sink(dynamics::forward_dynamics(&q, &qd, &qdd));
+    sink(dynamics::forward_dynamics(model, &q, &qd, &qdd));
     let des = control::Desired { q: qdd, qd, qdd: q };
     let pd = control::PdGains { kp: qd, kd: qdd };
-    sink(control::pd(&pd, &q, &qd, &des));
+    sink(control::pd(&pd, &q, &qd, &des.q, &des.qd));
     let smc = control::SmcGains { lambda: qd, k: qdd, phi: q };
     let nominal = control::SmcModel { scale: f[0], known_external_torque: qdd };
-    sink(control::smc(&smc, &nominal, &q, &qd, &des).tau);
+    sink(control::smc(model, &smc, &nominal, &q, &qd, &des).tau);
     let mut rhs = |_t: R, x: &[R; N]| core::array::from_fn(|i| -x[i]);
     sink(integrate::rk4_step(&mut rhs, f[1], &q, f[2]));
 }

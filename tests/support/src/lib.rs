@@ -14,13 +14,13 @@ pub fn workspace() -> PathBuf {
 }
 
 /// The user's model file, as the tests that read it at run time find it: the file named by
-/// `FCM_MODEL` (relative paths from `fcm-runtime/`, as its build script takes them), else
+/// `FCM_MODEL` (relative paths from the workspace root, as fcm-runtime's build script takes them), else
 /// `models/fcm.toml`. Setting `FCM_MODEL` for a whole `cargo test` compiles and reads one
 /// model throughout; setting it only when running already-built tests points just the tests
 /// that read the model at run time elsewhere (tests/workflow.rs).
 pub fn user_model() -> PathBuf {
     match std::env::var_os("FCM_MODEL") {
-        Some(p) => workspace().join("fcm-runtime").join(PathBuf::from(p)),
+        Some(p) => workspace().join(PathBuf::from(p)),
         None => workspace().join("models/fcm.toml"),
     }
 }
@@ -53,46 +53,37 @@ pub fn model_files() -> Vec<(String, PathBuf)> {
 }
 
 pub mod fcm {
-    use crate::Real;
-    include!(concat!(env!("OUT_DIR"), "/fcm.rs"));
+    fcm_runtime::include_model!("fcm");
 }
 
 pub mod rrr_modified {
-    use crate::Real;
-    include!(concat!(env!("OUT_DIR"), "/rrr_modified.rs"));
+    fcm_runtime::include_model!("rrr_modified");
 }
 
 pub mod stanford_like {
-    use crate::Real;
-    include!(concat!(env!("OUT_DIR"), "/stanford_like.rs"));
+    fcm_runtime::include_model!("stanford_like");
 }
 
 pub mod puma560 {
-    use crate::Real;
-    include!(concat!(env!("OUT_DIR"), "/puma560.rs"));
+    fcm_runtime::include_model!("puma560");
 }
 
 pub mod panda {
-    use crate::Real;
-    include!(concat!(env!("OUT_DIR"), "/panda.rs"));
+    fcm_runtime::include_model!("panda");
 }
 
 pub mod fcm_recursive {
-    use crate::Real;
-    include!(concat!(env!("OUT_DIR"), "/fcm_recursive.rs"));
+    fcm_runtime::include_model!("fcm_recursive");
 }
 
 pub mod rrr_modified_recursive {
-    use crate::Real;
-    include!(concat!(env!("OUT_DIR"), "/rrr_modified_recursive.rs"));
+    fcm_runtime::include_model!("rrr_modified_recursive");
 }
 
 pub mod stanford_like_recursive {
-    use crate::Real;
-    include!(concat!(env!("OUT_DIR"), "/stanford_like_recursive.rs"));
+    fcm_runtime::include_model!("stanford_like_recursive");
 }
 
 pub mod fcm_paper {
-    use crate::Real;
-    include!(concat!(env!("OUT_DIR"), "/fcm_paper.rs"));
+    fcm_runtime::include_model!("fcm_paper");
 }

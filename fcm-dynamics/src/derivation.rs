@@ -45,7 +45,7 @@ pub enum Method {
 }
 
 impl Method {
-    /// The formulation [`derive`] uses for `chain`: `Lagrangian` or `Recursive`.
+    /// The formulation [`derive()`] uses for `chain`: `Lagrangian` or `Recursive`.
     pub fn resolve(self, chain: &Chain) -> Method {
         match self {
             Method::Lagrangian | Method::Recursive => self,
@@ -64,7 +64,7 @@ impl Method {
     }
 }
 
-/// Options of [`derive`].
+/// Options of [`derive()`].
 #[derive(Clone, Copy, Debug)]
 pub struct DeriveOptions {
     /// Numeric or symbolic parameters.
@@ -79,7 +79,7 @@ pub struct DeriveOptions {
     /// as the skew-symmetry of `Mdot - 2C` need; [`Derivation::evaluate`] still works.
     pub fold_angles: bool,
     /// The most simplifier work ([`Simplifier::work`]) [`try_derive`] spends before it
-    /// gives up; [`MAX_WORK`] by default. [`derive`] ignores it.
+    /// gives up; [`MAX_WORK`] by default. [`derive()`] ignores it.
     pub max_work: u64,
 }
 
@@ -340,7 +340,7 @@ pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
     derive_within(chain, options, u64::MAX).0
 }
 
-/// [`derive`], stopped with an error once the simplifier's work exceeds
+/// [`derive()`], stopped with an error once the simplifier's work exceeds
 /// [`DeriveOptions::max_work`]: time and memory stay bounded whatever the chain.
 pub fn try_derive(
     chain: &Chain,
@@ -357,8 +357,6 @@ pub fn try_derive(
     Ok(d)
 }
 
-// Index loops over matrix entries read like the formulas they implement.
-#[allow(clippy::needless_range_loop)]
 /// Derives a loaded model within its work limit: a chain too long or too oblique to derive
 /// in reasonable time and memory is a located error, not a hang. The limit is the model's
 /// ([`Model::max_derivation_work`], where a user raises it); `options.max_work` is not used.
@@ -376,6 +374,8 @@ pub fn derive_model(model: &Model, options: &DeriveOptions) -> Result<Derivation
     })
 }
 
+// Index loops over matrix entries read like the formulas they implement.
+#[allow(clippy::needless_range_loop)]
 fn derive_within(chain: &Chain, options: &DeriveOptions, max_work: u64) -> (Derivation, bool) {
     let n = chain.dof();
     let mut b = Builder {

@@ -1,0 +1,393 @@
+//! The registry of output quantities: every quantity fcm derives is declared once, here,
+//! with its name, documentation, arguments, shape and units. Code generation, the printed
+//! equations (`fcm derive`), numeric evaluation (`fcm eval`), the nalgebra API and the tests
+//! iterate over [`OUTPUTS`]; adding a quantity is one entry (and, if it needs new algebra,
+//! one module that computes it).
+//!
+//! ```
+//! let names: Vec<&str> = fcm_dynamics::OUTPUTS.iter().map(|o| o.name).collect();
+//! assert_eq!(&names[..3], ["mass_matrix", "coriolis_matrix", "coriolis_torque"]);
+//! assert!(fcm_dynamics::output("gravity").is_some());
+//! ```
+
+use fcm_symbolic::{Id, Var};
+
+use crate::Derivation;
+
+/// An argument of a generated function.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Input {
+    /// Joint positions `q`.
+    Q,
+    /// Joint velocities `qd`.
+    Qd,
+    /// Joint accelerations `qdd`.
+    Qdd,
+    /// One force at the tool point, base frame.
+    ToolForce,
+    /// One force per link at its centre of mass, base frame.
+    LinkForces,
+}
+
+impl Input {
+    /// The parameter's name in generated code.
+    pub fn name(self) -> &'static str {
+        match self {
+            Input::Q => "q",
+            Input::Qd => "qd",
+            Input::Qdd => "qdd",
+            Input::ToolForce | Input::LinkForces => "f",
+        }
+    }
+
+    /// What it holds, with units and layout, for generated docs.
+    pub fn doc(self) -> &'static str {
+        match self {
+            Input::Q => "joint positions, base to tip: rad (revolute) or m (prismatic)",
+            Input::Qd => "joint velocities: rad/s or m/s",
+            Input::Qdd => "joint accelerations: rad/s^2 or m/s^2",
+            Input::ToolForce => "force `[fx, fy, fz]` at the tool point, base frame, N",
+            Input::LinkForces => {
+                "`f[k] = [fx, fy, fz]`, the force at link `k`'s centre of mass (base frame, N)"
+            }
+        }
+    }
+
+    /// Its shape.
+    pub fn shape(self) -> Shape {
+        match self {
+            Input::Q | Input::Qd | Input::Qdd => Shape::Vector(Dim::Joints),
+            Input::ToolForce => Shape::Vector(Dim::Three),
+            Input::LinkForces => Shape::Matrix(Dim::Joints, Dim::Three),
+        }
+    }
+
+    /// Its symbols in `d`, row-major.
+    pub fn symbols(self, d: &Derivation) -> Vec<Var> {
+        let s = &d.symbols;
+        match self {
+            Input::Q => s.q.clone(),
+            Input::Qd => s.qd.clone(),
+            Input::Qdd => s.qdd.clone(),
+            Input::ToolForce => s.force.to_vec(),
+            Input::LinkForces => s.link_forces.iter().flatten().copied().collect(),
+        }
+    }
+}
+
+/// A dimension of a shape.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Dim {
+    /// The number of joints.
+    Joints,
+    /// Three (a point or a direction in space).
+    Three,
+}
+
+impl Dim {
+    /// Its size for a chain of `dof` joints.
+    pub fn size(self, dof: usize) -> usize {
+        match self {
+            Dim::Joints => dof,
+            Dim::Three => 3,
+        }
+    }
+}
+
+/// The shape of a value.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Shape {
+    /// One number.
+    Scalar,
+    /// A vector.
+    Vector(Dim),
+    /// A matrix, `(rows, columns)`, row-major.
+    Matrix(Dim, Dim),
+}
+
+impl Shape {
+    /// `(rows, columns)` for a chain of `dof` joints; a vector is one column, a scalar 1 x 1.
+    pub fn size(self, dof: usize) -> (usize, usize) {
+        match self {
+            Shape::Scalar => (1, 1),
+            Shape::Vector(d) => (d.size(dof), 1),
+            Shape::Matrix(r, c) => (r.size(dof), c.size(dof)),
+        }
+    }
+
+    /// Number of scalars.
+    pub fn len(self, dof: usize) -> usize {
+        let (r, c) = self.size(dof);
+        r * c
+    }
+}
+
+/// One part of a result (a function returns one part, or a tuple of several).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Part {
+    /// Its shape.
+    pub shape: Shape,
+    /// Its units, e.g. `"kg m^2 (kg for prismatic rows and columns)"`.
+    pub units: &'static str,
+}
+
+/// How `fcm derive` prints a quantity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Printing {
+    /// Title, e.g. `"inertia matrix M(q)"`.
+    pub title: &'static str,
+    /// Key in the JSON output, e.g. `"M"`.
+    pub key: &'static str,
+    /// Entry names' prefix, e.g. `"M"` for `M[1,2]`.
+    pub prefix: &'static str,
+    /// The LaTeX symbol, e.g. `"M(q)"`.
+    pub latex: &'static str,
+}
+
+/// One output quantity: a generated function, an entry of `fcm eval`, a group of `fcm
+/// derive`.
+#[derive(Clone, Copy, Debug)]
+pub struct Output {
+    /// The generated function's name, e.g. `mass_matrix`.
+    pub name: &'static str,
+    /// What it is (the generated doc's first paragraph).
+    pub doc: &'static str,
+    /// Its arguments, in order.
+    pub inputs: &'static [Input],
+    /// Its result: one part, or a tuple of several.
+    pub result: &'static [Part],
+    /// Its key in `fcm eval`'s output, if it is evaluated there.
+    pub eval_key: Option<&'static str>,
+    /// How `fcm derive` prints it, if it does.
+    pub printing: Option<Printing>,
+    /// Its expressions in a derivation, row-major, parts concatenated.
+    pub values: fn(&Derivation) -> Vec<Id>,
+}
+
+impl Output {
+    /// Number of scalars of the result for a chain of `dof` joints.
+    pub fn len(&self, dof: usize) -> usize {
+        self.result.iter().map(|p| p.shape.len(dof)).sum()
+    }
+
+    /// `true` if the result has no scalars (a chain of zero joints).
+    pub fn is_empty(&self, dof: usize) -> bool {
+        self.len(dof) == 0
+    }
+}
+
+fn flat(m: &[Vec<Id>]) -> Vec<Id> {
+    m.iter().flatten().copied().collect()
+}
+
+const JOINTS: Shape = Shape::Vector(Dim::Joints);
+const SQUARE: Shape = Shape::Matrix(Dim::Joints, Dim::Joints);
+const POINT: Shape = Shape::Vector(Dim::Three);
+const INERTIA: Part = Part {
+    shape: SQUARE,
+    units: "kg m^2 (kg in prismatic rows and columns, kg m in mixed ones)",
+};
+const TORQUES: Part = Part {
+    shape: JOINTS,
+    units: "N m (N for prismatic joints)",
+};
+
+/// Every output quantity, in the order of the generated module.
+pub const OUTPUTS: &[Output] = &[
+    Output {
+        name: "mass_matrix",
+        doc: "Joint-space inertia matrix `M(q)` (symmetric positive definite).",
+        inputs: &[Input::Q],
+        result: &[INERTIA],
+        eval_key: Some("M"),
+        printing: Some(Printing {
+            title: "inertia matrix M(q)",
+            key: "M",
+            prefix: "M",
+            latex: "M(q)",
+        }),
+        values: |d| flat(&d.mass_matrix),
+    },
+    Output {
+        name: "coriolis_matrix",
+        doc: "Coriolis and centrifugal matrix `C(q, qd)` from the Christoffel symbols of \
+              `M`, so that `Mdot - 2 C` is skew-symmetric.",
+        inputs: &[Input::Q, Input::Qd],
+        result: &[Part {
+            shape: SQUARE,
+            units: "N m s/rad (per unit of `qd`)",
+        }],
+        eval_key: Some("C"),
+        printing: Some(Printing {
+            title: "Coriolis matrix C(q, qd) (Christoffel)",
+            key: "C",
+            prefix: "C",
+            latex: "C(q, \\dot{q})",
+        }),
+        values: |d| flat(&d.coriolis_matrix),
+    },
+    Output {
+        name: "coriolis_torque",
+        doc: "Coriolis and centrifugal torques `C(q, qd) qd`.",
+        inputs: &[Input::Q, Input::Qd],
+        result: &[TORQUES],
+        eval_key: Some("Cqd"),
+        printing: None,
+        values: |d| d.coriolis_torque.clone(),
+    },
+    Output {
+        name: "gravity",
+        doc: "Gravity torques `G(q) = dP/dq`.",
+        inputs: &[Input::Q],
+        result: &[TORQUES],
+        eval_key: Some("G"),
+        printing: Some(Printing {
+            title: "gravity G(q) = dP/dq",
+            key: "G",
+            prefix: "G",
+            latex: "G(q)",
+        }),
+        values: |d| d.gravity.clone(),
+    },
+    Output {
+        name: "potential_energy",
+        doc: "Potential energy `P(q) = -sum_i m_i g . p_ci` (zero at the base origin).",
+        inputs: &[Input::Q],
+        result: &[Part {
+            shape: Shape::Scalar,
+            units: "J",
+        }],
+        eval_key: None,
+        printing: None,
+        values: |d| vec![d.potential_energy],
+    },
+    Output {
+        name: "mass_coriolis_gravity",
+        doc: "`(M(q), C(q, qd), G(q))` in one call, sharing subexpressions.",
+        inputs: &[Input::Q, Input::Qd],
+        result: &[
+            INERTIA,
+            Part {
+                shape: SQUARE,
+                units: "N m s/rad",
+            },
+            TORQUES,
+        ],
+        eval_key: None,
+        printing: None,
+        values: |d| {
+            let mut v = flat(&d.mass_matrix);
+            v.extend(flat(&d.coriolis_matrix));
+            v.extend(d.gravity.iter().copied());
+            v
+        },
+    },
+    Output {
+        name: "mass_matrix_and_bias",
+        doc: "`(M(q), C(q, qd) qd + G(q))` in one call: what forward dynamics and \
+              computed-torque control need.",
+        inputs: &[Input::Q, Input::Qd],
+        result: &[INERTIA, TORQUES],
+        eval_key: None,
+        printing: None,
+        values: |d| {
+            let mut v = flat(&d.mass_matrix);
+            v.extend(d.bias.iter().copied());
+            v
+        },
+    },
+    Output {
+        name: "inverse_dynamics",
+        doc: "Joint torques `tau = M(q) qdd + C(q, qd) qd + G(q)`, fused.",
+        inputs: &[Input::Q, Input::Qd, Input::Qdd],
+        result: &[TORQUES],
+        eval_key: Some("tau"),
+        printing: Some(Printing {
+            title: "inverse dynamics tau = M qdd + C qd + G",
+            key: "tau",
+            prefix: "tau",
+            latex: "\\tau",
+        }),
+        values: |d| d.inverse_dynamics.clone(),
+    },
+    Output {
+        name: "tool_position",
+        doc: "Position of the tool point in the base frame.",
+        inputs: &[Input::Q],
+        result: &[Part {
+            shape: POINT,
+            units: "m",
+        }],
+        eval_key: Some("tool_position"),
+        printing: Some(Printing {
+            title: "tool position (base frame)",
+            key: "tool_position",
+            prefix: "p",
+            latex: "p(q)",
+        }),
+        values: |d| d.tool_position.to_vec(),
+    },
+    Output {
+        name: "tool_axis",
+        doc: "Unit tool axis in the base frame.",
+        inputs: &[Input::Q],
+        result: &[Part {
+            shape: POINT,
+            units: "1 (a unit vector)",
+        }],
+        eval_key: None,
+        printing: Some(Printing {
+            title: "tool axis (base frame)",
+            key: "tool_axis",
+            prefix: "z",
+            latex: "z(q)",
+        }),
+        values: |d| d.tool_axis.to_vec(),
+    },
+    Output {
+        name: "tool_jacobian",
+        doc: "Linear Jacobian of the tool point, 3 x n: `v_tool = J(q) qd`.",
+        inputs: &[Input::Q],
+        result: &[Part {
+            shape: Shape::Matrix(Dim::Three, Dim::Joints),
+            units: "m/rad (1 in prismatic columns)",
+        }],
+        eval_key: Some("tool_jacobian"),
+        printing: Some(Printing {
+            title: "tool Jacobian J(q)",
+            key: "tool_jacobian",
+            prefix: "J",
+            latex: "J(q)",
+        }),
+        values: |d| flat(&d.tool_jacobian),
+    },
+    Output {
+        name: "tool_force_torque",
+        doc: "Joint torques `J(q)^T f` of a force `f` applied at the tool point.",
+        inputs: &[Input::Q, Input::ToolForce],
+        result: &[TORQUES],
+        eval_key: None,
+        printing: Some(Printing {
+            title: "torque of a tool force J^T f",
+            key: "tool_force_torque",
+            prefix: "JTf",
+            latex: "J(q)^T f",
+        }),
+        values: |d| d.tool_force_torque.clone(),
+    },
+    Output {
+        name: "com_force_torque",
+        doc: "Joint torques `sum_k Jv_k(q)^T f_k` of one force per link, each applied at \
+              that link's centre of mass.",
+        inputs: &[Input::Q, Input::LinkForces],
+        result: &[TORQUES],
+        eval_key: None,
+        printing: None,
+        values: |d| d.com_force_torque.clone(),
+    },
+];
+
+/// The output named `name`.
+pub fn output(name: &str) -> Option<&'static Output> {
+    OUTPUTS.iter().find(|o| o.name == name)
+}
