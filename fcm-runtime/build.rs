@@ -1,4 +1,5 @@
-//! Compiles the default model into `OUT_DIR/fcm_model.rs`: `models/fcm.toml` of the
+//! Writes the `Dynamics` trait and its nalgebra wrappers, generated from the output
+//! registry, and compiles the default model into `OUT_DIR/fcm_model.rs`: `models/fcm.toml` of the
 //! workspace, or the file named by the `FCM_MODEL` environment variable. A relative
 //! `FCM_MODEL` is taken from the fcm workspace root (the parent of this crate, where
 //! `models/` is), so `FCM_MODEL=models/puma560.toml cargo build` works from that root.
@@ -6,6 +7,17 @@
 use std::path::PathBuf;
 
 fn main() {
+    // The model-independent API, from the output registry of the generator.
+    let out = PathBuf::from(std::env::var_os("OUT_DIR").unwrap_or_default());
+    for (file, text) in [
+        ("dynamics_trait.rs", fcm_codegen::dynamics_trait()),
+        ("nalgebra_api.rs", fcm_codegen::nalgebra_api()),
+    ] {
+        if let Err(e) = fcm_codegen::write_if_changed(&out.join(file), text.as_bytes()) {
+            eprint!("{}", fcm_codegen::render_compile_error(&e));
+            std::process::exit(1);
+        }
+    }
     let manifest = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").unwrap_or_default());
     let workspace = manifest.join("..");
     println!("cargo:rerun-if-env-changed=FCM_MODEL");

@@ -135,7 +135,7 @@ fn report<const N: usize>(model: &str, e64: &[Errors<N>], e32: &[Errors<N>]) {
 macro_rules! crosscheck {
     ($($model:ident),* $(,)?) => {$(
         mod $model {
-            use super::common::{self, cast, dmatrix_rows, rows_f64, vec_f64, Rng, State};
+            use super::common::{self, cast, dmatrix_rows, Rng, State};
             use super::*;
             use fcm_reference as reference;
             use fcm_test_models::$model as generated;
@@ -146,41 +146,16 @@ macro_rules! crosscheck {
 
             /// Every output of the registry on `s`, evaluated by the generated code in `R`,
             /// each part flattened to `f64`, in the order of [`functions`].
-            fn evaluate<R: Real>(s: &State<N>) -> Vec<Vec<f64>> {
+            fn evaluate<R: Real + fcm_test_models::Flat>(s: &State<N>) -> Vec<Vec<f64>> {
                 let (q, qd, qdd, f) = (cast::<R, N>(&s.q), cast(&s.qd), cast(&s.qdd), cast(&s.f));
-                let forces: [[R; 3]; N] =
-                    std::array::from_fn(|k| cast(&link_force(&s.f, k)));
-                let mut out = Vec::new();
-                for o in fcm_dynamics::OUTPUTS {
-                    let parts = match o.name {
-                        "mass_matrix" => vec![rows_f64(&generated::mass_matrix(&q))],
-                        "coriolis_matrix" => vec![rows_f64(&generated::coriolis_matrix(&q, &qd))],
-                        "coriolis_torque" => vec![vec_f64(&generated::coriolis_torque(&q, &qd))],
-                        "gravity" => vec![vec_f64(&generated::gravity(&q))],
-                        "potential_energy" => vec![vec![generated::potential_energy(&q).to_f64()]],
-                        "mass_coriolis_gravity" => {
-                            let (m, c, g) = generated::mass_coriolis_gravity(&q, &qd);
-                            vec![rows_f64(&m), rows_f64(&c), vec_f64(&g)]
-                        }
-                        "mass_matrix_and_bias" => {
-                            let (m, b) = generated::mass_matrix_and_bias(&q, &qd);
-                            vec![rows_f64(&m), vec_f64(&b)]
-                        }
-                        "inverse_dynamics" => {
-                            vec![vec_f64(&generated::inverse_dynamics(&q, &qd, &qdd))]
-                        }
-                        "tool_position" => vec![vec_f64(&generated::tool_position(&q))],
-                        "tool_axis" => vec![vec_f64(&generated::tool_axis(&q))],
-                        "tool_jacobian" => vec![rows_f64(&generated::tool_jacobian(&q))],
-                        "tool_force_torque" => vec![vec_f64(&generated::tool_force_torque(&q, &f))],
-                        "com_force_torque" => {
-                            vec![vec_f64(&generated::com_force_torque(&q, &forces))]
-                        }
-                        other => panic!("crosscheck has no evaluation of the output `{other}`: add one"),
-                    };
-                    out.extend(parts);
-                }
-                out
+                let forces: [[R; 3]; N] = std::array::from_fn(|k| cast(&link_force(&s.f, k)));
+                fcm_dynamics::OUTPUTS
+                    .iter()
+                    .flat_map(|o| {
+                        generated::evaluate(o.name, &q, &qd, &qdd, &f, &forces)
+                            .unwrap_or_else(|| panic!("{NAME} has no function `{}`", o.name))
+                    })
+                    .collect()
             }
 
             /// The reference values of the same quantities, in the same order: from
@@ -312,7 +287,7 @@ macro_rules! crosscheck {
 
             #[test]
             fn functions_are_pure() {
-                fn check<R: Real>(s: &State<N>) {
+                fn check<R: Real + fcm_test_models::Flat>(s: &State<N>) {
                     let first = evaluate::<R>(s);
                     // interleave other evaluations, then repeat
                     let _ = evaluate::<R>(&State { q: s.qd, ..*s });

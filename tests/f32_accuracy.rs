@@ -13,7 +13,7 @@
 
 mod common;
 
-use common::{cast, rows_f64, vec_f64, Rng, State};
+use common::{cast, Rng, State};
 
 /// Random states per model.
 const STATES: usize = 2000;
@@ -117,41 +117,19 @@ macro_rules! accuracy {
             const N: usize = generated::DOF;
 
             /// Every generated function at `s` in precision `R`, flattened to `f64`.
-            fn evaluate<R: Real>(s: &State<N>, link_forces: &[f64; 3 * N]) -> Vec<(&'static str, Vec<f64>)> {
+            fn evaluate<R: Real + fcm_test_models::Flat>(
+                s: &State<N>,
+                link_forces: &[f64; 3 * N],
+            ) -> Vec<(&'static str, Vec<f64>)> {
                 let (q, qd, qdd, f) = (cast::<R, N>(&s.q), cast(&s.qd), cast(&s.qdd), cast(&s.f));
                 let lf: [[R; 3]; N] =
                     std::array::from_fn(|k| std::array::from_fn(|i| R::lit(link_forces[3 * k + i])));
                 fcm_dynamics::OUTPUTS
                     .iter()
                     .map(|o| {
-                        let v = match o.name {
-                            "mass_matrix" => rows_f64(&generated::mass_matrix(&q)),
-                            "coriolis_matrix" => rows_f64(&generated::coriolis_matrix(&q, &qd)),
-                            "coriolis_torque" => vec_f64(&generated::coriolis_torque(&q, &qd)),
-                            "gravity" => vec_f64(&generated::gravity(&q)),
-                            "potential_energy" => vec![generated::potential_energy(&q).to_f64()],
-                            "mass_coriolis_gravity" => {
-                                let (m, c, g) = generated::mass_coriolis_gravity(&q, &qd);
-                                let mut v = rows_f64(&m);
-                                v.extend(rows_f64(&c));
-                                v.extend(vec_f64(&g));
-                                v
-                            }
-                            "mass_matrix_and_bias" => {
-                                let (m, bias) = generated::mass_matrix_and_bias(&q, &qd);
-                                let mut v = rows_f64(&m);
-                                v.extend(vec_f64(&bias));
-                                v
-                            }
-                            "inverse_dynamics" => vec_f64(&generated::inverse_dynamics(&q, &qd, &qdd)),
-                            "tool_position" => vec_f64(&generated::tool_position(&q)),
-                            "tool_axis" => vec_f64(&generated::tool_axis(&q)),
-                            "tool_jacobian" => rows_f64(&generated::tool_jacobian(&q)),
-                            "tool_force_torque" => vec_f64(&generated::tool_force_torque(&q, &f)),
-                            "com_force_torque" => vec_f64(&generated::com_force_torque(&q, &lf)),
-                            other => panic!("f32_accuracy has no evaluation of `{other}`: add one"),
-                        };
-                        (o.name, v)
+                        let parts = generated::evaluate(o.name, &q, &qd, &qdd, &f, &lf)
+                            .unwrap_or_else(|| panic!("no generated function `{}`", o.name));
+                        (o.name, parts.concat())
                     })
                     .collect()
             }

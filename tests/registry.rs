@@ -1,7 +1,7 @@
-//! The output registry (`fcm_dynamics::OUTPUTS`) is the one list of generated quantities:
-//! every place that cannot iterate over it at run time (the `no_std` proof, the nalgebra
-//! API, the `Dynamics` trait) must name every entry, and every generated module must
-//! declare exactly one function per entry.
+//! The output registry (`fcm_dynamics::OUTPUTS`) is the one list of generated quantities.
+//! The `Dynamics` trait and its nalgebra wrappers are generated from it; the `no_std` proof,
+//! which cannot iterate over it, must name every entry; every generated module declares
+//! exactly one function per entry.
 
 use std::collections::BTreeSet;
 
@@ -25,18 +25,33 @@ fn the_no_std_check_calls_every_output() {
     assert!(m.is_empty(), "fcm-runtime/no-std-check does not call {m:?}");
 }
 
+/// The nalgebra API is generated from the registry (one wrapper per `Dynamics` method);
+/// each kind of conversion it makes (scalar, vector, matrix, tuple, matrix argument) gives
+/// the array API's numbers exactly.
 #[test]
-fn the_nalgebra_api_wraps_every_output() {
-    let text = source("fcm-runtime/src/na.rs");
-    let m = missing(&text, |n| format!("pub fn {n}<"));
-    assert!(m.is_empty(), "fcm-runtime/src/na.rs does not wrap {m:?}");
-}
-
-#[test]
-fn the_dynamics_trait_has_every_output() {
-    let text = source("fcm-runtime/src/model_trait.rs");
-    let m = missing(&text, |n| format!("fn {n}<R: Real>("));
-    assert!(m.is_empty(), "fcm_runtime::Dynamics has no method {m:?}");
+fn the_nalgebra_api_is_the_array_api() {
+    use fcm_runtime::{model, na};
+    use nalgebra::{SMatrix, SVector};
+    let q = [0.3, -0.4];
+    let qd = [0.7, 0.2];
+    let (vq, vqd) = (SVector::from(q), SVector::from(qd));
+    let m = na::mass_matrix(&model::Model, &vq);
+    let want = model::mass_matrix(&q);
+    assert!((0..2).all(|r| (0..2).all(|c| m[(r, c)] == want[r][c])));
+    assert_eq!(
+        na::potential_energy(&model::Model, &vq),
+        model::potential_energy(&q)
+    );
+    let j = na::tool_jacobian(&model::Model, &vq);
+    let want = model::tool_jacobian(&q);
+    assert!((0..3).all(|r| (0..2).all(|c| j[(r, c)] == want[r][c])));
+    let (m, b) = na::mass_matrix_and_bias(&model::Model, &vq, &vqd);
+    let (wm, wb) = model::mass_matrix_and_bias(&q, &qd);
+    assert!((0..2).all(|r| b[r] == wb[r] && (0..2).all(|c| m[(r, c)] == wm[r][c])));
+    let forces = [[1.0, -2.0, 3.0], [40.0, 5.0, -6.0]];
+    let f = SMatrix::<f64, 2, 3>::from_fn(|r, c| forces[r][c]);
+    let t = na::com_force_torque(&model::Model, &vq, &f);
+    assert_eq!([t[0], t[1]], model::com_force_torque(&q, &forces));
 }
 
 #[test]

@@ -26,6 +26,7 @@
 // The crate docs show a whole `build.rs`, whose `main` is the point.
 #![allow(clippy::needless_doctest_main)]
 
+mod api;
 mod compile;
 pub mod emit;
 pub mod generate;
@@ -34,6 +35,7 @@ pub mod print;
 
 pub use fcm_model::{render_error, render_warning};
 
+pub use api::{dynamics_trait, nalgebra_api};
 pub use compile::{
     generate_model, generate_model_with, module_info, render_compile_error, write_if_changed,
     Compiled, Config, Error,

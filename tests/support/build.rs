@@ -67,6 +67,7 @@ fn main() {
             eprintln!("{e}");
             std::process::exit(1);
         }
+        write(&format!("{name}_outputs.rs"), &dispatcher());
         table.push_str(&format!(
             "    ({name:?}, {:?}, {}),\n",
             path.display().to_string(),
@@ -74,9 +75,54 @@ fn main() {
         ));
     }
     table.push_str("];\n");
+    write("modules.rs", &table);
+}
+
+fn write(file: &str, text: &str) {
     let out = PathBuf::from(std::env::var_os("OUT_DIR").unwrap_or_default());
-    if let Err(e) = std::fs::write(out.join("modules.rs"), table) {
-        eprintln!("cannot write modules.rs: {e}");
+    if let Err(e) = std::fs::write(out.join(file), text) {
+        eprintln!("cannot write {file}: {e}");
         std::process::exit(1);
     }
+}
+
+/// `evaluate(name, ...)`: every output of the registry by name, so that the tests iterate
+/// over the registry instead of listing the generated functions by hand.
+fn dispatcher() -> String {
+    let mut arms = String::new();
+    for o in fcm_dynamics::OUTPUTS {
+        let args: Vec<&str> = o
+            .inputs
+            .iter()
+            .map(|i| match i {
+                fcm_dynamics::Input::Q => "q",
+                fcm_dynamics::Input::Qd => "qd",
+                fcm_dynamics::Input::Qdd => "qdd",
+                fcm_dynamics::Input::ToolForce => "f",
+                fcm_dynamics::Input::LinkForces => "forces",
+            })
+            .collect();
+        let parts = if o.result.len() == 1 {
+            "vec![r.flat()]".to_string()
+        } else {
+            let p: Vec<String> = (0..o.result.len())
+                .map(|k| format!("r.{k}.flat()"))
+                .collect();
+            format!("vec![{}]", p.join(", "))
+        };
+        arms.push_str(&format!(
+            "        {:?} => {{\n            let r = {}({});\n            {parts}\n        }}\n",
+            o.name,
+            o.name,
+            args.join(", ")
+        ));
+    }
+    format!(
+        "/// The output `name` of the registry at a state, each part of its result flattened\n\
+         /// row-major to `f64`; `None` for a name the registry does not have.\n\
+         #[allow(clippy::too_many_arguments)]\n\
+         pub fn evaluate<R: crate::Real + crate::Flat>(\n    name: &str,\n    q: &[R; DOF],\n    qd: &[R; DOF],\n    \
+         qdd: &[R; DOF],\n    f: &[R; 3],\n    forces: &[[R; 3]; DOF],\n) -> Option<Vec<Vec<f64>>> {{\n    \
+         use crate::Flat as _;\n    let _ = (q, qd, qdd, f, forces);\n    Some(match name {{\n{arms}        _ => return None,\n    }})\n}}\n"
+    )
 }

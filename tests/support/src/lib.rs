@@ -8,6 +8,30 @@ use std::path::{Path, PathBuf};
 
 include!(concat!(env!("OUT_DIR"), "/modules.rs"));
 
+/// A generated result flattened row-major to `f64`.
+pub trait Flat {
+    /// The entries.
+    fn flat(&self) -> Vec<f64>;
+}
+
+impl Flat for f32 {
+    fn flat(&self) -> Vec<f64> {
+        vec![f64::from(*self)]
+    }
+}
+
+impl Flat for f64 {
+    fn flat(&self) -> Vec<f64> {
+        vec![*self]
+    }
+}
+
+impl<T: Flat, const K: usize> Flat for [T; K] {
+    fn flat(&self) -> Vec<f64> {
+        self.iter().flat_map(Flat::flat).collect()
+    }
+}
+
 /// The workspace root.
 pub fn workspace() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -54,36 +78,51 @@ pub fn model_files() -> Vec<(String, PathBuf)> {
 
 pub mod fcm {
     fcm_runtime::include_model!("fcm");
+    include!(concat!(env!("OUT_DIR"), "/fcm_outputs.rs"));
 }
 
 pub mod rrr_modified {
     fcm_runtime::include_model!("rrr_modified");
+    include!(concat!(env!("OUT_DIR"), "/rrr_modified_outputs.rs"));
 }
 
 pub mod stanford_like {
     fcm_runtime::include_model!("stanford_like");
+    include!(concat!(env!("OUT_DIR"), "/stanford_like_outputs.rs"));
 }
 
 pub mod puma560 {
     fcm_runtime::include_model!("puma560");
+    include!(concat!(env!("OUT_DIR"), "/puma560_outputs.rs"));
 }
 
 pub mod panda {
     fcm_runtime::include_model!("panda");
+    include!(concat!(env!("OUT_DIR"), "/panda_outputs.rs"));
 }
 
 pub mod fcm_recursive {
     fcm_runtime::include_model!("fcm_recursive");
+    include!(concat!(env!("OUT_DIR"), "/fcm_recursive_outputs.rs"));
 }
 
 pub mod rrr_modified_recursive {
     fcm_runtime::include_model!("rrr_modified_recursive");
+    include!(concat!(
+        env!("OUT_DIR"),
+        "/rrr_modified_recursive_outputs.rs"
+    ));
 }
 
 pub mod stanford_like_recursive {
     fcm_runtime::include_model!("stanford_like_recursive");
+    include!(concat!(
+        env!("OUT_DIR"),
+        "/stanford_like_recursive_outputs.rs"
+    ));
 }
 
 pub mod fcm_paper {
     fcm_runtime::include_model!("fcm_paper");
+    include!(concat!(env!("OUT_DIR"), "/fcm_paper_outputs.rs"));
 }
