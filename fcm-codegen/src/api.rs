@@ -153,14 +153,18 @@ pub fn nalgebra_api() -> String {
             Shape::Vector(_) => quote!(vector(#v)),
             Shape::Matrix(..) => quote!(matrix(#v)),
         };
+        let call = quote!(model.#name(#(#args),*));
         let body = match o.result {
-            [one] => convert(one.shape, quote!(r)),
+            [one] => convert(one.shape, call),
             parts => {
                 let items = parts.iter().enumerate().map(|(k, p)| {
                     let k = syn::Index::from(k);
                     convert(p.shape, quote!(r.#k))
                 });
-                quote!((#(#items),*))
+                quote! {
+                    let r = #call;
+                    (#(#items),*)
+                }
             }
         };
         let ret = result_type(o, nalgebra_type);
@@ -172,7 +176,6 @@ pub fn nalgebra_api() -> String {
                 model: &impl Dynamics<N>,
                 #(#params),*
             ) -> #ret {
-                let r = model.#name(#(#args),*);
                 #body
             }
         }
