@@ -46,7 +46,6 @@ const PAPER_MODEL: &str = "tests/models/fcm_paper.toml";
 
 #[test]
 fn eval_agrees_with_the_compiled_in_model() {
-    use fcm_runtime::model;
     let user = user_model();
     let states: [([f64; 2], [f64; 2], [f64; 2]); 4] = [
         ([0.0, 0.0], [0.0, 0.0], [0.0, 0.0]),
@@ -68,44 +67,38 @@ fn eval_agrees_with_the_compiled_in_model() {
             "--json",
         ]);
         let v = parse(&out);
-        let keys = [
-            "M",
-            "C",
-            "Cqd",
-            "G",
-            "tau",
-            "tool_position",
-            "tool_jacobian",
-        ];
+        // every output of the registry with an `fcm eval` key, against the generated code
+        let outputs: Vec<_> = fcm_dynamics::OUTPUTS
+            .iter()
+            .filter_map(|o| Some((o.eval_key?, o.name)))
+            .collect();
         let obj = v.as_object().expect("object");
-        assert_eq!(obj.len(), keys.len(), "exactly the documented keys");
+        assert_eq!(obj.len(), outputs.len(), "exactly the registry's keys");
         let get = |k: &str| -> Vec<f64> {
             let x = &v[k];
-            let flat: Vec<serde_json::Value> = match x.as_array().and_then(|a| a.first()) {
-                Some(serde_json::Value::Array(_)) => x
-                    .as_array()
-                    .unwrap()
-                    .iter()
-                    .flat_map(|r| r.as_array().unwrap().clone())
-                    .collect(),
-                _ => x.as_array().expect("array").clone(),
+            let flat: Vec<serde_json::Value> = match x {
+                serde_json::Value::Number(_) => vec![x.clone()],
+                _ => match x.as_array().and_then(|a| a.first()) {
+                    Some(serde_json::Value::Array(_)) => x
+                        .as_array()
+                        .unwrap()
+                        .iter()
+                        .flat_map(|r| r.as_array().unwrap().clone())
+                        .collect(),
+                    _ => x.as_array().expect("array").clone(),
+                },
             };
             flat.iter().map(|e| e.as_f64().expect("number")).collect()
         };
-        let m = model::mass_matrix(&q);
-        let c = model::coriolis_matrix(&q, &qd);
-        let expected: Vec<(&str, Vec<f64>)> = vec![
-            ("M", m.iter().flatten().copied().collect()),
-            ("C", c.iter().flatten().copied().collect()),
-            ("Cqd", model::coriolis_torque(&q, &qd).to_vec()),
-            ("G", model::gravity(&q).to_vec()),
-            ("tau", model::inverse_dynamics(&q, &qd, &qdd).to_vec()),
-            ("tool_position", model::tool_position(&q).to_vec()),
-            (
-                "tool_jacobian",
-                model::tool_jacobian(&q).iter().flatten().copied().collect(),
-            ),
-        ];
+        let expected: Vec<(&str, Vec<f64>)> = outputs
+            .iter()
+            .map(|&(key, name)| {
+                let parts =
+                    fcm_test_models::fcm::evaluate(name, &q, &qd, &qdd, &[0.0; 3], &[[0.0; 3]; 2])
+                        .unwrap_or_else(|| panic!("no generated {name}"));
+                (key, parts.concat())
+            })
+            .collect();
         for (k, want) in expected {
             let got = get(k);
             assert_eq!(got.len(), want.len(), "{k}");

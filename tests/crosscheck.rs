@@ -177,6 +177,7 @@ macro_rules! crosscheck {
                         }
                         "gravity" => vec![g.as_slice().to_vec()],
                         "potential_energy" => vec![vec![reference::potential_energy(r, &s.q)]],
+                        "kinetic_energy" => vec![vec![reference::kinetic_energy(r, &s.q, &s.qd)]],
                         "mass_coriolis_gravity" => {
                             vec![dmatrix_rows(&m), dmatrix_rows(&c), g.as_slice().to_vec()]
                         }

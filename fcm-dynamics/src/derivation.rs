@@ -178,6 +178,8 @@ pub struct Derivation {
     pub tool_force_torque: Vec<Id>,
     /// Joint torques `sum_k Jv_k^T f_k` of one force per link at its centre of mass.
     pub com_force_torque: Vec<Id>,
+    /// Kinetic energy `T(q, qd)`.
+    pub kinetic_energy: Id,
     /// Pose of every link frame in the base frame: rotation rows and origin.
     pub link_frames: Vec<([[Id; 3]; 3], [Id; 3])>,
 }
@@ -723,6 +725,10 @@ fn derive_within(chain: &Chain, options: &DeriveOptions, max_work: u64) -> (Deri
             b.params.push((v, Number::float(x).unwrap_or(Number::ZERO)));
         }
     }
+    let kinetic_energy = {
+        let t = crate::kinetic_energy::kinetic_energy(&mut b.ar, &mass_matrix, &qd_ids);
+        b.s(t)
+    };
     let exhausted = b.exhausted;
     let d = Derivation {
         symbols: Symbols {
@@ -747,6 +753,7 @@ fn derive_within(chain: &Chain, options: &DeriveOptions, max_work: u64) -> (Deri
         tool_jacobian,
         tool_force_torque,
         com_force_torque,
+        kinetic_energy,
         link_frames: frames,
     };
     (d, exhausted)

@@ -14,6 +14,7 @@
 #![forbid(unsafe_code)]
 
 mod derivation;
+mod kinetic_energy;
 mod outputs;
 
 pub use derivation::{

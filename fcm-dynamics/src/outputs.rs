@@ -262,6 +262,18 @@ pub const OUTPUTS: &[Output] = &[
         values: |d| vec![d.potential_energy],
     },
     Output {
+        name: "kinetic_energy",
+        doc: "Kinetic energy `T(q, qd) = qd^T M(q) qd / 2`.",
+        inputs: &[Input::Q, Input::Qd],
+        result: &[Part {
+            shape: Shape::Scalar,
+            units: "J",
+        }],
+        eval_key: Some("T"),
+        printing: None,
+        values: |d| vec![d.kinetic_energy],
+    },
+    Output {
         name: "mass_coriolis_gravity",
         doc: "`(M(q), C(q, qd), G(q))` in one call, sharing subexpressions.",
         inputs: &[Input::Q, Input::Qd],

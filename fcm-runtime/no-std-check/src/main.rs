@@ -62,6 +62,7 @@ unsafe fn exercise<R: Real>(base: *const R) {
     sink(model.coriolis_torque(&q, &qd));
     sink(model.gravity(&q));
     sink(model.potential_energy(&q));
+    sink(model.kinetic_energy(&q, &qd));
     sink(model.mass_coriolis_gravity(&q, &qd));
     sink(model.mass_matrix_and_bias(&q, &qd));
     sink(model.inverse_dynamics(&q, &qd, &qdd));
