@@ -14,15 +14,8 @@ use fcm_reference::{self as reference, RefModel};
 /// 64 fixed pseudo-random states cycled through, as the Pinocchio harness in
 /// ../shared/peers does (splitmix64, so the states are the same on every run).
 fn states<const N: usize>(seed: u64) -> Vec<([f64; N], [f64; N], [f64; N])> {
-    let mut x = seed;
-    let mut next = move || {
-        x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = x;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    };
+    let mut rng = fcm_model::SplitMix64::new(seed);
+    let mut next = move || rng.unit() * 2.0 - 1.0;
     (0..64)
         .map(|_| {
             let q = std::array::from_fn(|_| std::f64::consts::PI * next());

@@ -198,7 +198,7 @@ macro_rules! physics {
                     let rhs: [f64; N] = std::array::from_fn(|i| {
                         -g[i] - (0..N).map(|j| c[i][j] * qd[j]).sum::<f64>()
                     });
-                    common::cholesky_solve(&m, &rhs)
+                    fcm_runtime::dynamics::solve_spd(&m, &rhs)
                         .unwrap_or_else(|| panic!("{NAME}: M not positive definite at q = {q:?}"))
                 };
                 let kinetic = |q: &[f64; N], qd: &[f64; N]| {
@@ -213,7 +213,13 @@ macro_rules! physics {
                 let mut worst = 0.0f64;
                 let start = std::time::Instant::now();
                 for step in 1..=steps {
-                    (q, qd) = common::rk4_step(&q, &qd, DT, &acceleration);
+                    let x = fcm_runtime::integrate::rk4_step(
+                        &mut |_, x: &[[f64; N]; 2]| [x[1], acceleration(&x[0], &x[1])],
+                        0.0,
+                        &[q, qd],
+                        DT,
+                    );
+                    (q, qd) = (x[0], x[1]);
                     let drift = (energy(&q, &qd) - e0).abs() / scale;
                     assert!(
                         drift <= 1e-8,

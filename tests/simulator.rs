@@ -33,18 +33,14 @@ fn find<'a>(s: &'a [Scenario], name: &str) -> &'a Scenario {
     s.iter().find(|s| s.name == name).expect(name)
 }
 
-/// A small deterministic generator of test states.
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+/// Deterministic test states from fcm's one seeded generator.
+struct States(fcm_model::SplitMix64);
+impl States {
+    fn new(seed: u64) -> States {
+        States(fcm_model::SplitMix64::new(seed))
     }
     fn angle(&mut self) -> f64 {
-        (self.next() * 2.0 - 1.0) * std::f64::consts::PI
+        self.0.uniform(-std::f64::consts::PI, std::f64::consts::PI)
     }
 }
 
@@ -295,7 +291,7 @@ fn zero_order_hold_pd_matches_the_exact_discretisation() {
 #[test]
 fn the_physical_jet_exerts_no_joint_torque_on_the_cannon() {
     let jet = Jet::paper(DisturbanceModel::Physical);
-    let mut rng = Lcg(7);
+    let mut rng = States::new(7);
     for _ in 0..1000 {
         let q = [rng.angle(), rng.angle()];
         let tau = jet.torque(0.0, &q);
@@ -333,7 +329,7 @@ fn appendix_force_terms(f: f64, (a1, a2, xc2): (f64, f64, f64), q: &[f64; 2]) ->
 fn the_paper_jet_reproduces_the_appendix_force_terms() {
     // The paper's numbers, a1 = 0.1 m, a2 = L2 = 0.27556 m, in the frozen paper model's code.
     let f = JET_REACTION_FORCE;
-    let mut rng = Lcg(13);
+    let mut rng = States::new(13);
     for _ in 0..1000 {
         let q = [rng.angle(), rng.angle()];
         let tau = fcm_test_models::fcm_paper::com_force_torque(&q, &[[0.0; 3], [f, 0.0, 0.0]]);
@@ -354,7 +350,7 @@ fn the_paper_jet_reproduces_the_appendix_force_terms() {
         model.chain.links[1].com[0].to_f64(),
     );
     let jet = Jet::paper(DisturbanceModel::Paper);
-    let mut rng = Lcg(11);
+    let mut rng = States::new(11);
     for _ in 0..1000 {
         let q = [rng.angle(), rng.angle()];
         let appendix = appendix_force_terms(f, lengths, &q);

@@ -42,12 +42,13 @@
 mod chain;
 pub mod diagnostic;
 pub mod files;
+pub mod kinematics;
 mod load;
 pub mod units;
 
 pub use chain::{Angle, Chain, Convention, Joint, JointKind, Link, Tool};
 pub use diagnostic::{render_error, render_warning};
-pub use fcm_number::{Number, Rational};
+pub use fcm_number::{Number, Rational, SplitMix64};
 pub use load::{
     is_valid_name, load_model, load_model_with, parse_model, parse_model_with, read_source,
     Control, Jet, LoadOptions, Model, ModelError, ModelWarning, PdGains, SmcGains, AXIS_TOLERANCE,

@@ -68,6 +68,7 @@ use crate::chain::{Angle, Chain, Convention, Joint, JointKind, Link, Tool};
 use toml::de::{DeTable, DeValue};
 use toml::Spanned;
 
+use crate::kinematics::{self, DhJoint, Transform};
 use crate::units::{self, Dimension, Quantity, UnitError};
 
 /// The longest chain a model may describe. The derivation is symbolic and its cost grows
@@ -1554,48 +1555,6 @@ fn link_extent(chain: &Chain, i: usize) -> f64 {
     extent
 }
 
-/// 4x4 homogeneous transforms, row-major.
-type Mat4 = [[f64; 4]; 4];
-
-fn mat_mul(a: &Mat4, b: &Mat4) -> Mat4 {
-    let mut c = [[0.0; 4]; 4];
-    for (r, row) in c.iter_mut().enumerate() {
-        for (k, x) in row.iter_mut().enumerate() {
-            *x = (0..4).map(|m| a[r][m] * b[m][k]).sum();
-        }
-    }
-    c
-}
-
-fn rot_z(t: f64) -> Mat4 {
-    let (s, c) = t.sin_cos();
-    [
-        [c, -s, 0.0, 0.0],
-        [s, c, 0.0, 0.0],
-        [0.0, 0.0, 1.0, 0.0],
-        [0.0, 0.0, 0.0, 1.0],
-    ]
-}
-
-fn rot_x(t: f64) -> Mat4 {
-    let (s, c) = t.sin_cos();
-    [
-        [1.0, 0.0, 0.0, 0.0],
-        [0.0, c, -s, 0.0],
-        [0.0, s, c, 0.0],
-        [0.0, 0.0, 0.0, 1.0],
-    ]
-}
-
-fn trans(x: f64, z: f64) -> Mat4 {
-    [
-        [1.0, 0.0, 0.0, x],
-        [0.0, 1.0, 0.0, 0.0],
-        [0.0, 0.0, 1.0, z],
-        [0.0, 0.0, 0.0, 1.0],
-    ]
-}
-
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [
         a[1] * b[2] - a[2] * b[1],
@@ -1609,34 +1568,20 @@ fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
 fn numeric_mass_matrix(chain: &Chain, q: &[f64]) -> Vec<Vec<f64>> {
     let n = chain.dof();
     // frames[k] = pose of frame k (frame 0 = base)
-    let mut frames: Vec<Mat4> = Vec::with_capacity(n + 1);
-    let mut pose: Mat4 = trans(0.0, 0.0);
+    let mut frames: Vec<Transform> = Vec::with_capacity(n + 1);
+    let mut pose = kinematics::IDENTITY;
     frames.push(pose);
     for (j, qi) in chain.joints.iter().zip(q) {
-        let (theta, d) = match j.kind {
-            JointKind::Revolute => (qi + j.theta.radians(), j.d.to_f64()),
-            JointKind::Prismatic => (j.theta.radians(), qi + j.d.to_f64()),
-        };
-        let (a, alpha) = (j.a.to_f64(), j.alpha.radians());
-        let t = match chain.convention {
-            Convention::Standard => mat_mul(
-                &mat_mul(&rot_z(theta), &trans(0.0, d)),
-                &mat_mul(&trans(a, 0.0), &rot_x(alpha)),
-            ),
-            Convention::Modified => mat_mul(
-                &mat_mul(&rot_x(alpha), &trans(a, 0.0)),
-                &mat_mul(&rot_z(theta), &trans(0.0, d)),
-            ),
-        };
-        pose = mat_mul(&pose, &t);
+        let t = DhJoint::new(j).transform(chain.convention, *qi);
+        pose = kinematics::mul(&pose, &t);
         frames.push(pose);
     }
     let axis_frame = |j: usize| match chain.convention {
         Convention::Standard => &frames[j],
         Convention::Modified => &frames[j + 1],
     };
-    let z = |f: &Mat4| [f[0][2], f[1][2], f[2][2]];
-    let origin = |f: &Mat4| [f[0][3], f[1][3], f[2][3]];
+    let z = |f: &Transform| [f[0][2], f[1][2], f[2][2]];
+    let origin = |f: &Transform| [f[0][3], f[1][3], f[2][3]];
     let mut m = vec![vec![0.0; n]; n];
     for (k, link) in chain.links.iter().enumerate() {
         let f = &frames[k + 1];
@@ -1720,20 +1665,9 @@ fn singular_mass_matrix(chain: &Chain) -> Option<(usize, Vec<f64>)> {
     for c in 0..corners {
         samples.push((0..n).map(|i| limits[i][(c >> (i % 64)) & 1]).collect());
     }
-    let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mut rng = fcm_number::SplitMix64::new(0x9E37_79B9_7F4A_7C15);
     for _ in 0..64 {
-        samples.push(
-            limits
-                .iter()
-                .map(|l| {
-                    state = state
-                        .wrapping_mul(6364136223846793005)
-                        .wrapping_add(1442695040888963407);
-                    let t = (state >> 11) as f64 / (1u64 << 53) as f64;
-                    l[0] + t * (l[1] - l[0])
-                })
-                .collect(),
-        );
+        samples.push(limits.iter().map(|l| rng.uniform(l[0], l[1])).collect());
     }
     samples.into_iter().find_map(|q| {
         let m = numeric_mass_matrix(chain, &q);

@@ -1,8 +1,13 @@
-//! Numeric constants: exact rationals where the input was exact, `f64` otherwise.
+//! Numeric constants: exact rationals where the input was exact, `f64` otherwise; and
+//! [`SplitMix64`], the seeded pseudo-random numbers of fcm's checks and tests.
 //!
 //! Model parameters typed as decimals (`"275.56 mm"`) are exact rationals, so folding
 //! `m2 * a2^2 - m2 * a2 * L2` at generation time rounds once, at the end. Arithmetic that
 //! would overflow `i128` falls back to `f64`, deterministically.
+
+mod random;
+
+pub use random::SplitMix64;
 
 use core::cmp::Ordering;
 use core::fmt;

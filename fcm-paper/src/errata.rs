@@ -1297,21 +1297,6 @@ pub fn paper_ik(a1: f64, a2: f64, m: f64, n: f64, k: f64) -> Option<[f64; 2]> {
     Some([t1, u.asin() - t1])
 }
 
-/// A deterministic generator of uniform numbers in [0, 1).
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        // splitmix64
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 fn ik_check(cx: &Ctx, limits: [[f64; 2]; 2]) -> Vec<IkStats> {
     let d = &cx.d;
     let g = Geometry {
@@ -1330,12 +1315,12 @@ fn ik_check(cx: &Ctx, limits: [[f64; 2]; 2]) -> Vec<IkStats> {
         let v = d.evaluate(&roots, &q, &[0.0; 2], &[0.0; 2], &[0.0; 3]);
         ([v[0], v[1], v[2]], [v[3], v[4], v[5]])
     };
-    let mut rng = Rng(2024);
+    let mut rng = fcm_model::SplitMix64::new(2024);
     let states: Vec<([f64; 2], f64)> = (0..IK_STATES)
         .map(|_| {
-            let q1 = limits[0][0] + (limits[0][1] - limits[0][0]) * rng.next();
-            let q2 = limits[1][0] + (limits[1][1] - limits[1][0]) * rng.next();
-            ([wrap_2pi(q1), q2], 0.5 + 20.0 * rng.next())
+            let q1 = limits[0][0] + (limits[0][1] - limits[0][0]) * rng.unit();
+            let q2 = limits[1][0] + (limits[1][1] - limits[1][0]) * rng.unit();
+            ([wrap_2pi(q1), q2], 0.5 + 20.0 * rng.unit())
         })
         .collect();
     let same = |a: [f64; 2], b: [f64; 2]| angle_error(a[0], b[0]).max(angle_error(a[1], b[1]));

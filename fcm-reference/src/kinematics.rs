@@ -4,63 +4,11 @@ use crate::model::{RefJoint, RefModel};
 use fcm_model::{Convention, JointKind};
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix4, Vector3};
 
-fn rot_z(c: f64, s: f64) -> Matrix4<f64> {
-    let mut t = Matrix4::identity();
-    t[(0, 0)] = c;
-    t[(0, 1)] = -s;
-    t[(1, 0)] = s;
-    t[(1, 1)] = c;
-    t
-}
-
-fn rot_x(c: f64, s: f64) -> Matrix4<f64> {
-    let mut t = Matrix4::identity();
-    t[(1, 1)] = c;
-    t[(1, 2)] = -s;
-    t[(2, 1)] = s;
-    t[(2, 2)] = c;
-    t
-}
-
-fn trans_z(d: f64) -> Matrix4<f64> {
-    let mut t = Matrix4::identity();
-    t[(2, 3)] = d;
-    t
-}
-
-fn trans_x(a: f64) -> Matrix4<f64> {
-    let mut t = Matrix4::identity();
-    t[(0, 3)] = a;
-    t
-}
-
-/// `(cos theta, sin theta, d)` of a joint at position `q`.
-pub(crate) fn joint_variables(j: &RefJoint, q: f64) -> (f64, f64, f64) {
-    match j.kind {
-        JointKind::Revolute => {
-            let (s, c) = q.sin_cos();
-            // cos(q + theta0), sin(q + theta0), exact for offsets of 90 degrees
-            (
-                c * j.cos_theta - s * j.sin_theta,
-                s * j.cos_theta + c * j.sin_theta,
-                j.d,
-            )
-        }
-        JointKind::Prismatic => (j.cos_theta, j.sin_theta, q + j.d),
-    }
-}
-
-/// The transform of frame `i` in frame `i-1` for joint `j` at position `q`.
+/// The transform of frame `i` in frame `i-1` for joint `j` at position `q`: fcm-model's
+/// numeric D-H transform (literal products of the elementary transforms), as nalgebra.
 pub(crate) fn joint_transform(convention: Convention, j: &RefJoint, q: f64) -> Matrix4<f64> {
-    let (ct, st, d) = joint_variables(j, q);
-    match convention {
-        Convention::Standard => {
-            rot_z(ct, st) * trans_z(d) * trans_x(j.a) * rot_x(j.cos_alpha, j.sin_alpha)
-        }
-        Convention::Modified => {
-            rot_x(j.cos_alpha, j.sin_alpha) * trans_x(j.a) * rot_z(ct, st) * trans_z(d)
-        }
-    }
+    let t = j.transform(convention, q);
+    Matrix4::from_fn(|r, c| t[r][c])
 }
 
 /// Rotation block of a homogeneous transform.

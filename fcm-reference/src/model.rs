@@ -1,27 +1,11 @@
 //! [`RefModel`]: an `f64` copy of a [`Chain`], converted once up front.
 
 use fcm_model::Number;
-use fcm_model::{Angle, Chain, Convention, JointKind};
+use fcm_model::{Chain, Convention};
 use nalgebra::{Matrix3, Vector3};
 
-/// One D-H row in `f64`.
-#[derive(Clone, Debug, PartialEq)]
-pub struct RefJoint {
-    /// Revolute or prismatic.
-    pub kind: JointKind,
-    /// Link length `a` (`a_{i-1}` for modified D-H), m.
-    pub a: f64,
-    /// `cos(alpha)` (exact 0 or ±1 for multiples of 90 degrees given in degrees).
-    pub cos_alpha: f64,
-    /// `sin(alpha)`.
-    pub sin_alpha: f64,
-    /// Offset `d`, m; for a prismatic joint the constant added to `q`.
-    pub d: f64,
-    /// `cos` of the stored `theta`; for a revolute joint the offset added to `q`.
-    pub cos_theta: f64,
-    /// `sin` of the stored `theta`.
-    pub sin_theta: f64,
-}
+/// A joint in `f64`: fcm-model's numeric D-H row.
+pub type RefJoint = fcm_model::kinematics::DhJoint;
 
 /// The inertial data of one link in `f64`, in the link's own frame.
 #[derive(Clone, Debug, PartialEq)]
@@ -60,11 +44,6 @@ pub struct RefModel {
     pub tool: RefTool,
 }
 
-fn cos_sin(angle: &Angle) -> (f64, f64) {
-    let (c, s) = angle.cos_sin();
-    (c.to_f64(), s.to_f64())
-}
-
 fn vector(v: &[Number; 3]) -> Vector3<f64> {
     Vector3::new(v[0].to_f64(), v[1].to_f64(), v[2].to_f64())
 }
@@ -89,23 +68,7 @@ impl RefModel {
             chain.tool.link,
             chain.links.len()
         );
-        let joints = chain
-            .joints
-            .iter()
-            .map(|j| {
-                let (cos_alpha, sin_alpha) = cos_sin(&j.alpha);
-                let (cos_theta, sin_theta) = cos_sin(&j.theta);
-                RefJoint {
-                    kind: j.kind,
-                    a: j.a.to_f64(),
-                    cos_alpha,
-                    sin_alpha,
-                    d: j.d.to_f64(),
-                    cos_theta,
-                    sin_theta,
-                }
-            })
-            .collect();
+        let joints = chain.joints.iter().map(RefJoint::new).collect();
         let links = chain
             .links
             .iter()

@@ -8,21 +8,12 @@ use nalgebra::{DMatrix, DVector, Vector3};
 
 const STATES: usize = 200;
 
-/// splitmix64: a tiny deterministic PRNG.
-struct Rng(u64);
+/// fcm's seeded generator, with a vector helper.
+struct Rng(fcm_model::SplitMix64);
 
 impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `[lo, hi)`.
     fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+        self.0.uniform(lo, hi)
     }
 
     fn vec(&mut self, n: usize, half_width: f64) -> Vec<f64> {
@@ -249,7 +240,7 @@ fn for_states(
     tol: f64,
     mut check: impl FnMut(&Chain, &RefModel, &[f64], &[f64], &[f64]) -> f64,
 ) {
-    let mut rng = Rng(0x5eed_f00d);
+    let mut rng = Rng(fcm_model::SplitMix64::new(0x5eed_f00d));
     for chain in chains() {
         let model = RefModel::new(&chain);
         let mut worst: f64 = 0.0;
@@ -397,7 +388,7 @@ fn cannon_matches_closed_form() {
     let g = 9.81;
     let l = a2 - 0.13778;
     let model = RefModel::new(&cannon());
-    let mut rng = Rng(42);
+    let mut rng = Rng(fcm_model::SplitMix64::new(42));
     let (mut worst_m, mut worst_c, mut worst_g, mut worst_tool) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     for _ in 0..STATES {
         let q = [rng.uniform(-3.2, 3.2), rng.uniform(-3.2, 3.2)];
@@ -476,7 +467,7 @@ fn modified_planar_2r_matches_closed_form() {
     };
     let (m1, m2, l1, lc1, lc2, i1, i2, g) = (2.0, 1.5, 0.5, 0.2, 0.25, 0.03, 0.04, 9.81);
     let model = RefModel::new(&chain);
-    let mut rng = Rng(7);
+    let mut rng = Rng(fcm_model::SplitMix64::new(7));
     for _ in 0..STATES {
         let q = [rng.uniform(-3.2, 3.2), rng.uniform(-3.2, 3.2)];
         let (c1, c2, c12) = (q[0].cos(), q[1].cos(), (q[0] + q[1]).cos());
@@ -524,7 +515,7 @@ fn standard_polar_rp_matches_closed_form() {
         },
     };
     let model = RefModel::new(&chain);
-    let mut rng = Rng(9);
+    let mut rng = Rng(fcm_model::SplitMix64::new(9));
     for _ in 0..STATES {
         let q = [rng.uniform(-3.2, 3.2), rng.uniform(-0.2, 0.2)];
         let (s1, c1) = q[0].sin_cos();

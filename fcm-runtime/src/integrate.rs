@@ -1,27 +1,70 @@
-//! A fixed-step classical Runge-Kutta (RK4) step for `x' = f(t, x)`, on arrays.
+//! The classical fourth-order Runge-Kutta (RK4) step for `x' = f(t, x)`, on any fixed-size
+//! state ([`OdeState`]: `[R; S]`, or `[[R; N]; 2]` for positions and velocities). fcm's one
+//! RK4: firmware, the simulator and the tests step with it.
 
 use crate::Real;
 
-/// One RK4 step of size `h` from `(t, x)`.
+/// A state the integrators can step: a fixed number of [`Real`] components.
+pub trait OdeState<R: Real>: Copy {
+    /// The components.
+    fn components(&self) -> &[R];
+    /// The components, mutable.
+    fn components_mut(&mut self) -> &mut [R];
+}
+
+impl<R: Real, const S: usize> OdeState<R> for [R; S] {
+    #[inline(always)]
+    fn components(&self) -> &[R] {
+        self
+    }
+    #[inline(always)]
+    fn components_mut(&mut self) -> &mut [R] {
+        self
+    }
+}
+
+/// Positions and velocities, `[q, qd]`.
+impl<R: Real, const N: usize> OdeState<R> for [[R; N]; 2] {
+    #[inline(always)]
+    fn components(&self) -> &[R] {
+        self.as_flattened()
+    }
+    #[inline(always)]
+    fn components_mut(&mut self) -> &mut [R] {
+        self.as_flattened_mut()
+    }
+}
+
+/// `x + h * sum_i c_i k_i`, component by component (the stages of Runge-Kutta methods).
+#[inline(always)]
 #[must_use]
-pub fn rk4_step<R: Real, const S: usize>(
-    f: &mut impl FnMut(R, &[R; S]) -> [R; S],
-    t: R,
-    x: &[R; S],
-    h: R,
-) -> [R; S] {
+pub fn combine<R: Real, X: OdeState<R>, const K: usize>(x: &X, h: R, terms: [(R, &X); K]) -> X {
+    let mut out = *x;
+    for (i, o) in out.components_mut().iter_mut().enumerate() {
+        let mut acc = R::ZERO;
+        for (c, k) in &terms {
+            acc += *c * k.components()[i];
+        }
+        *o += h * acc;
+    }
+    out
+}
+
+/// One RK4 step of size `h` from `(t, x)`.
+#[inline]
+#[must_use]
+pub fn rk4_step<R: Real, X: OdeState<R>>(f: &mut impl FnMut(R, &X) -> X, t: R, x: &X, h: R) -> X {
     let half = R::lit(0.5) * h;
+    let (one, two) = (R::ONE, R::lit(2.0));
     let k1 = f(t, x);
-    let x2: [R; S] = core::array::from_fn(|i| x[i] + half * k1[i]);
-    let k2 = f(t + half, &x2);
-    let x3: [R; S] = core::array::from_fn(|i| x[i] + half * k2[i]);
-    let k3 = f(t + half, &x3);
-    let x4: [R; S] = core::array::from_fn(|i| x[i] + h * k3[i]);
-    let k4 = f(t + h, &x4);
-    let sixth = h / R::lit(6.0);
-    core::array::from_fn(|i| {
-        x[i] + sixth * (k1[i] + R::lit(2.0) * k2[i] + R::lit(2.0) * k3[i] + k4[i])
-    })
+    let k2 = f(t + half, &combine(x, half, [(one, &k1)]));
+    let k3 = f(t + half, &combine(x, half, [(one, &k2)]));
+    let k4 = f(t + h, &combine(x, h, [(one, &k3)]));
+    combine(
+        x,
+        h / R::lit(6.0),
+        [(one, &k1), (two, &k2), (two, &k3), (one, &k4)],
+    )
 }
 
 #[cfg(test)]

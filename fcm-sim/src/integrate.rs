@@ -19,64 +19,18 @@
 //! assert!((x[0] - (-1.0_f64).exp()).abs() < 1e-8);
 //! ```
 
-/// A state vector the solvers can step: a fixed number of `f64` components.
-pub trait OdeState: Copy {
-    /// The components.
-    fn components(&self) -> &[f64];
-    /// The components, mutable.
-    fn components_mut(&mut self) -> &mut [f64];
-}
-
-impl<const S: usize> OdeState for [f64; S] {
-    #[inline(always)]
-    fn components(&self) -> &[f64] {
-        self
-    }
-    #[inline(always)]
-    fn components_mut(&mut self) -> &mut [f64] {
-        self
-    }
-}
-
-impl<const N: usize> OdeState for [[f64; N]; 2] {
-    #[inline(always)]
-    fn components(&self) -> &[f64] {
-        self.as_flattened()
-    }
-    #[inline(always)]
-    fn components_mut(&mut self) -> &mut [f64] {
-        self.as_flattened_mut()
-    }
-}
-
-/// `x + h * sum_i c_i k_i`.
-#[inline(always)]
-fn combine<X: OdeState, const K: usize>(x: &X, h: f64, terms: [(f64, &X); K]) -> X {
-    let mut out = *x;
-    for (i, o) in out.components_mut().iter_mut().enumerate() {
-        let mut acc = 0.0;
-        for (c, k) in &terms {
-            acc += *c * k.components()[i];
-        }
-        *o += h * acc;
-    }
-    out
-}
-
-/// One classical fourth-order Runge-Kutta step of size `h` from `(t, x)` for `x' = f(t, x)`.
-/// The same arithmetic as [`fcm_runtime::integrate::rk4_step`], for any [`OdeState`].
-#[inline]
-pub fn rk4_step<X: OdeState>(f: &mut impl FnMut(f64, &X) -> X, t: f64, x: &X, h: f64) -> X {
-    let half = 0.5 * h;
-    let k1 = f(t, x);
-    let k2 = f(t + half, &combine(x, half, [(1.0, &k1)]));
-    let k3 = f(t + half, &combine(x, half, [(1.0, &k2)]));
-    let k4 = f(t + h, &combine(x, h, [(1.0, &k3)]));
-    combine(x, h / 6.0, [(1.0, &k1), (2.0, &k2), (2.0, &k3), (1.0, &k4)])
-}
+// The state trait, the stage combination and the RK4 step are fcm-runtime's, shared with
+// firmware; this module adds fixed-step runs and Dormand-Prince on top.
+pub use fcm_runtime::integrate::{combine, rk4_step, OdeState};
 
 /// `n` RK4 steps of size `(t1 - t0) / n` from `(t0, x)`; the state at `t1`.
-pub fn rk4<X: OdeState>(f: &mut impl FnMut(f64, &X) -> X, t0: f64, x: X, t1: f64, n: u32) -> X {
+pub fn rk4<X: OdeState<f64>>(
+    f: &mut impl FnMut(f64, &X) -> X,
+    t0: f64,
+    x: X,
+    t1: f64,
+    n: u32,
+) -> X {
     let h = (t1 - t0) / f64::from(n.max(1));
     let mut x = x;
     for i in 0..n.max(1) {
@@ -133,7 +87,7 @@ pub struct Dopri5Step<X> {
 /// One Dormand-Prince 5(4) step of size `h` from `(t, x)`, given `k1 = f(t, x)`.
 /// Six new evaluations of `f`.
 #[inline]
-pub fn dopri5_step<X: OdeState>(
+pub fn dopri5_step<X: OdeState<f64>>(
     f: &mut impl FnMut(f64, &X) -> X,
     t: f64,
     x: &X,
@@ -263,7 +217,7 @@ impl std::fmt::Display for IntegrateError {
 impl std::error::Error for IntegrateError {}
 
 /// The scaled RMS norm of the error, Hairer-Norsett-Wanner (II.4.11).
-fn error_norm<X: OdeState>(x: &X, x_new: &X, err: &X, o: &Dopri5Options) -> f64 {
+fn error_norm<X: OdeState<f64>>(x: &X, x_new: &X, err: &X, o: &Dopri5Options) -> f64 {
     let (x, x_new, err) = (x.components(), x_new.components(), err.components());
     let mut sum = 0.0;
     for i in 0..x.len() {
@@ -276,7 +230,7 @@ fn error_norm<X: OdeState>(x: &X, x_new: &X, err: &X, o: &Dopri5Options) -> f64 
 
 /// An initial step guess (Hairer-Norsett-Wanner II.4, "starting step size", simplified):
 /// `0.01 * |x| / |f|` in the tolerance-scaled norm, at most `max_step` and `t1 - t0`.
-fn initial_step<X: OdeState>(x: &X, k1: &X, span: f64, o: &Dopri5Options) -> f64 {
+fn initial_step<X: OdeState<f64>>(x: &X, k1: &X, span: f64, o: &Dopri5Options) -> f64 {
     let (x, k1) = (x.components(), k1.components());
     let (mut d0, mut d1) = (0.0, 0.0);
     for i in 0..x.len() {
@@ -297,7 +251,7 @@ fn initial_step<X: OdeState>(x: &X, k1: &X, span: f64, o: &Dopri5Options) -> f64
 /// `atol + rtol |x|`), landing exactly on `t1`. `h` is the step to try first (`<= 0`:
 /// estimate one) and returns the step the controller proposes next, so that a caller
 /// restarting the solver at every control sample keeps its step size. Counts go to `stats`.
-pub fn dopri5<X: OdeState>(
+pub fn dopri5<X: OdeState<f64>>(
     f: &mut impl FnMut(f64, &X) -> X,
     t0: f64,
     x0: X,

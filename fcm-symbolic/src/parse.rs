@@ -479,18 +479,12 @@ mod tests {
     #[test]
     fn never_panics_on_garbage() {
         let alphabet: Vec<char> = "0123456789.eE+-*/^() sincoqrtx_é\u{0}".chars().collect();
-        let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+        let mut rng = fcm_number::SplitMix64::new(0x9E37_79B9_7F4A_7C15);
         for _ in 0..20_000 {
             let mut s = String::new();
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            let len = (state >> 59) as usize;
+            let len = (rng.next_u64() >> 59) as usize;
             for _ in 0..len {
-                state = state
-                    .wrapping_mul(6_364_136_223_846_793_005)
-                    .wrapping_add(1_442_695_040_888_963_407);
-                s.push(alphabet[(state >> 33) as usize % alphabet.len()]);
+                s.push(alphabet[(rng.next_u64() >> 33) as usize % alphabet.len()]);
             }
             let mut a = Arena::new();
             if let Err(e) = parse(&mut a, &s, &kind) {

@@ -11,32 +11,25 @@ use fcm_reference::RefModel;
 use fcm_test_models::Real;
 use nalgebra::{DMatrix, DVector};
 
-/// The splitmix64 generator (Steele, Lea and Flood): tiny, fast and fully deterministic.
+/// Seeded test states: fcm's one generator ([`fcm_model::SplitMix64`]), one stream per
+/// model.
 #[derive(Clone, Debug)]
-pub struct Rng(u64);
+pub struct Rng(fcm_model::SplitMix64);
 
 impl Rng {
     /// A generator seeded with `seed` mixed with the bytes of `name` (one stream per model).
     pub fn new(seed: u64, name: &str) -> Rng {
-        let mut s = seed;
-        for b in name.bytes() {
-            s = s.rotate_left(8) ^ u64::from(b);
-        }
-        Rng(s)
+        Rng(fcm_model::SplitMix64::named(seed, name))
     }
 
     /// The next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        self.0.next_u64()
     }
 
     /// Uniform in `[0, 1)` with 53 random bits.
     pub fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+        self.0.unit()
     }
 
     /// Uniform in `[lo, hi)`.
@@ -178,71 +171,11 @@ pub fn jacobian_transpose_times(jac: &DMatrix<f64>, f: &[f64; 3]) -> DVector<f64
     jac.transpose() * DVector::from_column_slice(f)
 }
 
-/// Solves `M x = b` for a symmetric positive definite `M` by Cholesky, without allocating.
-/// `None` if `M` is not numerically positive definite.
-pub fn cholesky_solve<const N: usize>(m: &[[f64; N]; N], b: &[f64; N]) -> Option<[f64; N]> {
-    let mut l = [[0.0; N]; N];
-    for i in 0..N {
-        for j in 0..=i {
-            let s = m[i][j] - (0..j).map(|k| l[i][k] * l[j][k]).sum::<f64>();
-            if i == j {
-                if s <= 0.0 || !s.is_finite() {
-                    return None;
-                }
-                l[i][i] = s.sqrt();
-            } else {
-                l[i][j] = s / l[j][j];
-            }
-        }
-    }
-    let mut y = [0.0; N];
-    for i in 0..N {
-        let s = b[i] - (0..i).map(|k| l[i][k] * y[k]).sum::<f64>();
-        y[i] = s / l[i][i];
-    }
-    let mut x = [0.0; N];
-    for i in (0..N).rev() {
-        let s = y[i] - (i + 1..N).map(|k| l[k][i] * x[k]).sum::<f64>();
-        x[i] = s / l[i][i];
-    }
-    Some(x)
-}
-
 /// `a^T M b`.
 pub fn quadratic_form<const N: usize>(a: &[f64; N], m: &[[f64; N]; N], b: &[f64; N]) -> f64 {
     (0..N)
         .map(|i| a[i] * (0..N).map(|j| m[i][j] * b[j]).sum::<f64>())
         .sum()
-}
-
-/// One classical Runge-Kutta step of `q' = qd, qd' = acc(q, qd)`.
-pub fn rk4_step<const N: usize>(
-    q: &[f64; N],
-    qd: &[f64; N],
-    dt: f64,
-    acc: &impl Fn(&[f64; N], &[f64; N]) -> [f64; N],
-) -> ([f64; N], [f64; N]) {
-    let axpy = |x: &[f64; N], k: f64, y: &[f64; N]| -> [f64; N] {
-        std::array::from_fn(|i| x[i] + k * y[i])
-    };
-    let k1q = *qd;
-    let k1v = acc(q, qd);
-    let (q2, v2) = (axpy(q, dt / 2.0, &k1q), axpy(qd, dt / 2.0, &k1v));
-    let k2q = v2;
-    let k2v = acc(&q2, &v2);
-    let (q3, v3) = (axpy(q, dt / 2.0, &k2q), axpy(qd, dt / 2.0, &k2v));
-    let k3q = v3;
-    let k3v = acc(&q3, &v3);
-    let (q4, v4) = (axpy(q, dt, &k3q), axpy(qd, dt, &k3v));
-    let k4q = v4;
-    let k4v = acc(&q4, &v4);
-    let step = |x: &[f64; N], a: &[f64; N], b: &[f64; N], c: &[f64; N], d: &[f64; N]| {
-        std::array::from_fn(|i| x[i] + dt / 6.0 * (a[i] + 2.0 * b[i] + 2.0 * c[i] + d[i]))
-    };
-    (
-        step(q, &k1q, &k2q, &k3q, &k4q),
-        step(qd, &k1v, &k2v, &k3v, &k4v),
-    )
 }
 
 /// Bit patterns of a flattened `f64` quantity, for exact comparisons.

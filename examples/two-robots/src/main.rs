@@ -36,10 +36,7 @@ fn desired<const N: usize, D: Dynamics<N>>(t: f64) -> Desired<f64, N> {
 /// Tracks [`desired`] for `seconds` with the sliding-mode law on `robot` (which is also the
 /// plant: the controller's model is exact), starting 0.05 rad off on every joint. Returns
 /// the largest `|q - q_des|` per joint over the last half of the run, rad.
-///
-/// `S` is the state's length, `2 N` (positions, then velocities).
-pub fn track<const N: usize, const S: usize, D: Dynamics<N>>(robot: &D, seconds: f64) -> [f64; N] {
-    const { assert!(S == 2 * N, "the state is positions then velocities") };
+pub fn track<const N: usize, D: Dynamics<N>>(robot: &D, seconds: f64) -> [f64; N] {
     let gains = SmcGains {
         lambda: [20.0; N],
         k: [5.0; N],
@@ -47,14 +44,14 @@ pub fn track<const N: usize, const S: usize, D: Dynamics<N>>(robot: &D, seconds:
     };
     let law = Smc::new(&gains, 1.0);
     let start = desired::<N, D>(0.0);
-    let mut x: [f64; S] = std::array::from_fn(|i| if i < N { start.q[i] + 0.05 } else { 0.0 });
+    // the state: positions and velocities
+    let mut x = [start.q.map(|q| q + 0.05), [0.0; N]];
     let h = 1.0 / RATE;
     let steps = (seconds * RATE) as usize;
     let mut worst = [0.0f64; N];
     for k in 0..steps {
         let t = k as f64 * h;
-        let q: [f64; N] = std::array::from_fn(|i| x[i]);
-        let qd: [f64; N] = std::array::from_fn(|i| x[N + i]);
+        let [q, qd] = x;
         let des = desired::<N, D>(t);
         if k >= steps / 2 {
             for i in 0..N {
@@ -64,11 +61,9 @@ pub fn track<const N: usize, const S: usize, D: Dynamics<N>>(robot: &D, seconds:
         // zero-order hold: the torque is held over the step
         let tau = law.torque(robot, &q, &qd, &des, &[0.0; N]).tau;
         x = integrate::rk4_step(
-            &mut |_, x: &[f64; S]| {
-                let q: [f64; N] = std::array::from_fn(|i| x[i]);
-                let qd: [f64; N] = std::array::from_fn(|i| x[N + i]);
-                let qdd = dynamics::forward_dynamics(robot, &q, &qd, &tau).unwrap_or([f64::NAN; N]);
-                std::array::from_fn(|i| if i < N { qd[i] } else { qdd[i - N] })
+            &mut |_, [q, qd]: &[[f64; N]; 2]| {
+                let qdd = dynamics::forward_dynamics(robot, q, qd, &tau).unwrap_or([f64::NAN; N]);
+                [*qd, qdd]
             },
             t,
             &x,
@@ -86,8 +81,8 @@ fn report<const N: usize, D: Dynamics<N>>(worst: [f64; N]) {
 }
 
 fn main() {
-    report::<2, cannon::Model>(track::<2, 4, _>(&cannon::Model, 4.0));
-    report::<3, arm::Model>(track::<3, 6, _>(&arm::Model, 4.0));
+    report::<2, cannon::Model>(track(&cannon::Model, 4.0));
+    report::<3, arm::Model>(track(&arm::Model, 4.0));
 }
 
 #[cfg(test)]
@@ -98,8 +93,8 @@ mod tests {
     /// 20/s), both track to well under a milliradian.
     #[test]
     fn both_robots_track_with_the_same_controller() {
-        let cannon = track::<2, 4, _>(&cannon::Model, 4.0);
-        let arm = track::<3, 6, _>(&arm::Model, 4.0);
+        let cannon = track(&cannon::Model, 4.0);
+        let arm = track(&arm::Model, 4.0);
         for e in cannon.iter().chain(&arm) {
             assert!(e.is_finite() && *e < 1e-4, "cannon {cannon:?}, arm {arm:?}");
         }
