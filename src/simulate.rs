@@ -20,7 +20,7 @@ pub struct SimulateArgs {
     /// Override every experiment's controller: pd, smc, smc_robust.
     #[arg(long)]
     pub controller: Option<String>,
-    /// Override the disturbance model: none, physical, paper.
+    /// Override the disturbance: none, or a set of external forces the scenario file defines ([[disturbance.NAME]]; models/scenarios.toml: physical, paper).
     #[arg(long)]
     pub disturbance: Option<String>,
     /// Override the integrator: rk4, dopri5.
@@ -67,7 +67,6 @@ impl SimulateArgs {
     }
 }
 
-
 /// Runs `fcm simulate`.
 pub fn run(args: SimulateArgs) -> Result<String, Failure> {
     let mut scenarios =
@@ -98,8 +97,8 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
             scenarios.len()
         )));
     }
-    let traces = run_all(&scenarios, std::io::stderr().is_terminal())
-        .map_err(|e| Failure(e.to_string()))?;
+    let traces =
+        run_all(&scenarios, std::io::stderr().is_terminal()).map_err(|e| Failure(e.to_string()))?;
 
     let (summary, written) = write_outputs(&scenarios, &traces, &args.out).map_err(Failure)?;
 

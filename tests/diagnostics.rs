@@ -8,8 +8,8 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use fcm_model::{render_error, render_warning};
 use fcm_model::{load_model, parse_model};
+use fcm_model::{render_error, render_warning};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -157,6 +157,7 @@ fn every_rule_has_a_file() {
         "name",
         "underflow",
         "encoding",
+        "moved-to-scenario",
     ] {
         assert!(rules.contains(&rule), "no corpus file for rule {rule}");
     }

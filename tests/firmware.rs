@@ -143,28 +143,43 @@ fn check_f32_against_f64(s32: &Summary<f32>, s64: &Summary<f64>) {
     }
 }
 
-/// The experiment's constants are the model file's (the firmware cannot read TOML).
-#[test]
-fn host_reference_uses_the_model_files_gains_and_jet() {
+/// The paper's scenario, frozen (`tests/scenarios/paper.toml`): the user's
+/// models/scenarios.toml may change, the firmware's experiment is the paper's.
+fn paper_scenarios() -> Vec<fcm_sim::scenario::Scenario> {
+    use fcm_sim::scenario::{load_scenarios, RawExperiment};
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let text = std::fs::read_to_string(root.join("models/fcm.toml")).unwrap();
-    let doc: toml::Table = text.parse().unwrap();
-    let smc = &doc["control"]["smc"];
-    let get = |key: &str| -> [f64; 2] {
-        let v: Vec<f64> = smc[key]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x.as_float().or(x.as_integer().map(|i| i as f64)).unwrap())
-            .collect();
-        v.try_into().unwrap()
+    load_scenarios(
+        &root.join("tests/scenarios/paper.toml"),
+        &RawExperiment::default(),
+    )
+    .expect("tests/scenarios/paper.toml")
+}
+
+/// The experiment's constants are the paper scenario's (the firmware cannot read TOML):
+/// its SMC gains, and its `smc_jet` disturbance is one force of [`experiment::JET_FORCE`]
+/// N along `+x0` at link 2's centre of mass.
+#[test]
+fn host_reference_uses_the_paper_scenarios_gains_and_jet() {
+    use fcm_sim::force::{Direction, ExternalForce, Point, Ramp};
+    let scenarios = paper_scenarios();
+    let smc_jet = scenarios
+        .iter()
+        .find(|s| s.name == "smc_jet")
+        .expect("smc_jet");
+    let g = smc_jet.smc.expect("[gains.smc]");
+    assert_eq!(g.lambda, experiment::LAMBDA);
+    assert_eq!(g.k, experiment::K);
+    assert_eq!(g.phi, experiment::PHI);
+    let jet = ExternalForce {
+        point: Point::CentreOfMass(1),
+        direction: Direction::Fixed([1.0, 0.0, 0.0]),
+        magnitude: experiment::JET_FORCE,
+        ramp: Ramp::None,
     };
-    assert_eq!(get("lambda"), experiment::LAMBDA);
-    assert_eq!(get("k"), experiment::K);
-    assert_eq!(get("phi"), experiment::PHI);
-    // Eq. (6): F = rho pi D^2 / 4 v^2 = 754.3 N
-    let f = fcm_runtime::model::JET_REACTION_FORCE;
-    assert!((f - 1000.0 * std::f64::consts::PI * 0.07 * 0.07 / 4.0 * 14.0 * 14.0).abs() < 1e-9);
+    assert_eq!(smc_jet.disturbance.forces, [jet]);
+    // Eq. (6) as corrected: F = rho pi D^2 / 4 v^2 = 754.3 N, the paper crate's
+    assert_eq!(experiment::JET_FORCE, fcm_paper::jet::reaction_force());
+    assert_eq!(fcm_paper::jet::paper(experiment::JET_FORCE), jet);
 }
 
 /// The host `f32` run agrees with the host `f64` run (no QEMU needed).
@@ -260,23 +275,17 @@ fn firmware_with_libgcc_soft_float_matches_the_host() {
 }
 /// The host reference (the firmware's own experiment source, in `f64`) is the host
 /// simulator's `smc_jet` experiment (`fcm simulate --experiment smc_jet`): same model, same
-/// settings from models/scenarios.toml, so the same numbers up to `f64` rounding (the
+/// settings from the paper's scenario, so the same numbers up to `f64` rounding (the
 /// simulator writes θ2 as 0.1 sin(πt + 90°) and integrates its own way around the runtime's
 /// functions). Compared within the `f32`-vs-`f64` bounds, which are far looser.
 #[test]
 fn host_reference_agrees_with_fcm_simulate() {
-    use fcm_sim::scenario::{load_scenarios, RawExperiment};
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut scenarios = load_scenarios(
-        &root.join("models/scenarios.toml"),
-        &RawExperiment::default(),
-    )
-    .expect("models/scenarios.toml");
+    let mut scenarios = paper_scenarios();
     scenarios.retain(|s| s.name == "smc_jet");
     assert_eq!(
         scenarios.len(),
         1,
-        "no experiment smc_jet in models/scenarios.toml"
+        "no experiment smc_jet in the paper's scenario"
     );
     let traces = fcm_sim::run_all(&scenarios, false).expect("fcm simulate smc_jet");
     let stats = fcm_sim::summary::joint_stats(&traces[0]);

@@ -1,25 +1,38 @@
 //! The simulator: integrators against analytic solutions (with measured orders), the closed
-//! loop against linear plants with known responses, the jet models against the paper's
-//! appendix, SMC's boundary layer, PD vs SMC under the jet, and bit-for-bit repeatability.
+//! loop against linear plants with known responses, external forces and the paper's two jet
+//! readings against its appendix, SMC's boundary layer, PD vs SMC under the jet, and
+//! bit-for-bit repeatability.
+//!
+//! The paper's experiments are read from the frozen `tests/scenarios/paper.toml`, not
+//! from the user's `models/scenarios.toml` (which only has to load).
 
 use std::path::Path;
 
+use fcm_paper::jet::{paper, physical, reaction_force};
+use fcm_runtime::model::{self, DOF};
+use fcm_sim::force::{Direction, ExternalForce, ForceSet, Point, Ramp};
 use fcm_sim::integrate::{dopri5, dopri5_step, rk4, Dopri5Options, Dopri5Stats};
-use fcm_sim::jet::{DisturbanceModel, Jet};
 use fcm_sim::scenario::{load_scenarios, ControllerKind, RawExperiment, Scenario};
 use fcm_sim::simulate::{
     simulate, Command, Controller, Disturbance, Integrator, Plant, Sampling, Setpoint, Settings,
 };
 use fcm_sim::trace::Trace;
-use fcm_runtime::model::{self, DOF, JET_REACTION_FORCE};
 
 fn scenarios_path() -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("models/scenarios.toml")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenarios/paper.toml")
 }
 
-/// The shipped scenarios with `duration` (and other overrides).
+/// The paper's scenarios (the frozen copy) with `duration` (and other overrides).
 fn shipped(over: RawExperiment) -> Vec<Scenario> {
-    load_scenarios(&scenarios_path(), &over).expect("models/scenarios.toml loads")
+    load_scenarios(&scenarios_path(), &over).expect("tests/scenarios/paper.toml loads")
+}
+
+/// The paper's jet under one of its readings, as a disturbance.
+fn jet(name: &str, force: ExternalForce) -> ForceSet {
+    ForceSet {
+        name: name.into(),
+        forces: vec![force],
+    }
 }
 
 fn with_duration(d: &str) -> RawExperiment {
@@ -294,13 +307,13 @@ fn zero_order_hold_pd_matches_the_exact_discretisation() {
 
 #[test]
 fn the_physical_jet_exerts_no_joint_torque_on_the_cannon() {
-    let jet = Jet::paper(DisturbanceModel::Physical);
+    let jet = jet("physical", physical(reaction_force()));
     let mut rng = Lcg(7);
     for _ in 0..1000 {
         let q = [rng.angle(), rng.angle()];
         let tau = jet.torque(0.0, &q);
         for t in tau {
-            assert!(t.abs() < 1e-12 * JET_REACTION_FORCE, "{q:?}: {tau:?}");
+            assert!(t.abs() < 1e-12 * reaction_force(), "{q:?}: {tau:?}");
         }
     }
     // ... so PD with the physical jet tracks exactly as without it
@@ -332,7 +345,8 @@ fn appendix_force_terms(f: f64, (a1, a2, xc2): (f64, f64, f64), q: &[f64; 2]) ->
 #[test]
 fn the_paper_jet_reproduces_the_appendix_force_terms() {
     // The paper's numbers, a1 = 0.1 m, a2 = L2 = 0.27556 m, in the frozen paper model's code.
-    let f = JET_REACTION_FORCE;
+    let f = reaction_force();
+    assert!((f - 754.3).abs() < 0.05, "{f}");
     let mut rng = Lcg(13);
     for _ in 0..1000 {
         let q = [rng.angle(), rng.angle()];
@@ -353,7 +367,7 @@ fn the_paper_jet_reproduces_the_appendix_force_terms() {
         model.chain.joints[1].a.to_f64(),
         model.chain.links[1].com[0].to_f64(),
     );
-    let jet = Jet::paper(DisturbanceModel::Paper);
+    let jet = jet("paper", paper(f));
     let mut rng = Lcg(11);
     for _ in 0..1000 {
         let q = [rng.angle(), rng.angle()];
@@ -367,15 +381,60 @@ fn the_paper_jet_reproduces_the_appendix_force_terms() {
         }
     }
     // the ramp scales it and reaches full force
-    let ramped = Jet {
-        ramp: fcm_sim::jet::Ramp::Smoothstep { time: 0.5 },
-        ..jet
+    let ramped = ExternalForce {
+        ramp: Ramp::Smoothstep { time: 0.5 },
+        ..paper(f)
     };
-    assert_eq!(ramped.magnitude(0.0), 0.0);
-    assert_eq!(ramped.magnitude(0.25), 0.5 * f);
-    assert_eq!(ramped.magnitude(0.5), f);
+    assert_eq!(ramped.magnitude_at(0.0), 0.0);
+    assert_eq!(ramped.magnitude_at(0.25), 0.5 * f);
+    assert_eq!(ramped.magnitude_at(0.5), f);
     let q = [0.3, 0.2];
     assert_eq!(ramped.torque(1.0, &q), jet.torque(0.0, &q));
+}
+
+/// External forces in general: a force's torque is `J_p^T f` of its point, a set sums its
+/// forces, and a force along the tool axis turns with the robot.
+#[test]
+fn external_forces_map_to_joint_torques() {
+    let q = [0.4, -0.7];
+    let at_tool = ExternalForce {
+        point: Point::Tool,
+        direction: Direction::Fixed([0.0, 0.6, 0.8]),
+        magnitude: 10.0,
+        ramp: Ramp::None,
+    };
+    assert_eq!(
+        at_tool.torque(0.0, &q),
+        model::tool_force_torque(&q, &[0.0, 6.0, 8.0])
+    );
+    let at_com1 = ExternalForce {
+        point: Point::CentreOfMass(0),
+        direction: Direction::Fixed([0.0, 0.0, -1.0]),
+        magnitude: 5.0,
+        ramp: Ramp::Linear { time: 2.0 },
+    };
+    assert_eq!(
+        at_com1.torque(1.0, &q),
+        model::com_force_torque(&q, &[0.0, 0.0, -2.5, 0.0, 0.0, 0.0])
+    );
+    let along = ExternalForce {
+        point: Point::Tool,
+        direction: Direction::ToolAxis(1.0),
+        magnitude: 3.0,
+        ramp: Ramp::None,
+    };
+    let a = model::tool_axis(&q);
+    assert_eq!(
+        along.torque(0.0, &q),
+        model::tool_force_torque(&q, &[3.0 * a[0], 3.0 * a[1], 3.0 * a[2]])
+    );
+    let set = ForceSet {
+        name: "two".into(),
+        forces: vec![at_tool, at_com1],
+    };
+    let (t1, t2) = (at_tool.torque(1.0, &q), at_com1.torque(1.0, &q));
+    assert_eq!(set.torque(1.0, &q), [t1[0] + t2[0], t1[1] + t2[1]]);
+    assert_eq!(ForceSet::none().torque(1.0, &q), [0.0; DOF]);
 }
 
 // ---- the cannon -------------------------------------------------------------------------
@@ -383,14 +442,16 @@ fn the_paper_jet_reproduces_the_appendix_force_terms() {
 #[test]
 fn the_shipped_scenarios_are_the_paper_experiments() {
     let s = shipped(RawExperiment::default());
+    let none = ForceSet::none();
+    let paper_jet = jet("paper", paper(reaction_force()));
     for (name, c, d) in [
-        ("pd", ControllerKind::Pd, DisturbanceModel::None),
-        ("pd_jet", ControllerKind::Pd, DisturbanceModel::Paper),
-        ("smc", ControllerKind::Smc, DisturbanceModel::None),
-        ("smc_jet", ControllerKind::Smc, DisturbanceModel::Paper),
+        ("pd", ControllerKind::Pd, &none),
+        ("pd_jet", ControllerKind::Pd, &paper_jet),
+        ("smc", ControllerKind::Smc, &none),
+        ("smc_jet", ControllerKind::Smc, &paper_jet),
     ] {
         let e = find(&s, name);
-        assert_eq!((e.controller, e.jet.model), (c, d), "{name}");
+        assert_eq!((e.controller, &e.disturbance), (c, d), "{name}");
         assert_eq!(e.settings.duration, 10.0);
         assert_eq!(e.settings.sampling, Sampling::ZeroOrderHold(10_000.0));
         assert!(e.settings.torque_limit.is_none() && e.settings.joint_limits.is_none());
@@ -399,9 +460,33 @@ fn the_shipped_scenarios_are_the_paper_experiments() {
         assert!((sp.q[0] - 0.1 * (pi * 0.3).sin()).abs() < 1e-15);
         assert!((sp.q[1] - 0.1 * (pi * 0.3).cos()).abs() < 1e-15);
     }
-    assert_eq!(find(&s, "pd_jet").jet.force, JET_REACTION_FORCE);
     let g = find(&s, "pd").pd.unwrap();
     assert_eq!((g.kp, g.kd), ([90000.0; 2], [600.0; 2]));
+    let g = find(&s, "smc").smc.unwrap();
+    assert_eq!(
+        (g.lambda, g.k, g.phi),
+        ([800.0; 2], [500.0, 400.0], [1.0; 2])
+    );
+    // The file's `physical` reading is fcm_paper's too, and a ramp applies to its forces.
+    let s = shipped(RawExperiment {
+        disturbance: Some("physical".into()),
+        jet_ramp: Some("linear".into()),
+        ..RawExperiment::default()
+    });
+    let ramped = ExternalForce {
+        ramp: Ramp::Linear { time: 0.5 },
+        ..physical(reaction_force())
+    };
+    assert_eq!(find(&s, "pd").disturbance, jet("physical", ramped));
+}
+
+/// The user's scenario file loads (whatever its numbers: the tests of the paper's numbers
+/// read the frozen copy).
+#[test]
+fn the_users_scenarios_load() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/scenarios.toml");
+    let s = load_scenarios(&path, &with_duration("0.01 s")).unwrap_or_else(|e| panic!("{e}"));
+    assert!(!s.is_empty());
 }
 
 #[test]
@@ -415,7 +500,8 @@ fn scenario_errors_name_the_file_and_the_field() {
     .unwrap();
     let check = |text: &str, wants: &[&str]| {
         let path = dir.join("s.toml");
-        std::fs::write(&path, text).unwrap();
+        let gains = "\n[gains.pd]\nkp = [1, 1]\nkd = [1, 1]\n";
+        std::fs::write(&path, format!("{text}{gains}")).unwrap();
         let e = load_scenarios(&path, &RawExperiment::default())
             .unwrap_err()
             .to_string();
@@ -437,7 +523,12 @@ fn scenario_errors_name_the_file_and_the_field() {
     );
     check(
         "[[experiment]]\nname = \"a\"\ndisturbance = \"wind\"\n",
-        &["disturbance", "physical"],
+        &[
+            "s.toml:3:15",
+            "experiment[0].disturbance",
+            "wind",
+            "[[disturbance.<name>]]",
+        ],
     );
     check(
         "[[experiment]]\nname = \"a\"\nmodel = \"nope.toml\"\n",
@@ -580,7 +671,7 @@ fn decimated_recording_keeps_every_figure() {
     let mut s = find(&shipped(with_duration("1 s")), "smc_jet").clone();
     assert_eq!(
         s.settings.record_every, 10,
-        "models/scenarios.toml records at 1 kHz"
+        "the paper's scenarios record at 1 kHz"
     );
     s.settings.record_every = 1;
     let full = s.run(|_| {}).unwrap();
@@ -612,7 +703,7 @@ fn decimated_recording_keeps_every_figure() {
     }
 }
 
-/// The recording rate: the scenario file's `output_rate` (1 kHz in models/scenarios.toml),
+/// The recording rate: the scenario file's `output_rate` (1 kHz in the paper's scenarios),
 /// replaced by either command-line option, which also replace each other.
 #[test]
 fn output_settings_layer_as_documented() {
@@ -664,7 +755,7 @@ fn a_model_file_with_other_dynamics_is_refused() {
     std::fs::write(dir.join("heavy.toml"), lines.join("\n")).unwrap();
     std::fs::write(
         dir.join("s.toml"),
-        "[[experiment]]\nname = \"a\"\nmodel = \"heavy.toml\"\n",
+        "[[experiment]]\nname = \"a\"\nmodel = \"heavy.toml\"\n\n[gains.pd]\nkp = [1, 1]\nkd = [1, 1]\n",
     )
     .unwrap();
     let e = load_scenarios(&dir.join("s.toml"), &RawExperiment::default()).unwrap_err();

@@ -143,14 +143,6 @@ impl Config {
 /// The module facts of a chain.
 pub fn module_info(model: &Model, source: &str) -> ModuleInfo {
     let chain: &Chain = &model.chain;
-    let mut constants = Vec::new();
-    if let Some(jet) = &model.jet {
-        constants.push((
-            "JET_REACTION_FORCE".to_string(),
-            "Magnitude of the water jet's reaction force `rho pi D^2 / 4 v^2`, N.".to_string(),
-            jet.reaction_force(),
-        ));
-    }
     ModuleInfo {
         source: source.to_string(),
         model_name: chain.name.clone(),
@@ -161,7 +153,9 @@ pub fn module_info(model: &Model, source: &str) -> ModuleInfo {
             .iter()
             .map(|j| j.kind == JointKind::Revolute)
             .collect(),
-        constants,
+        // The robot has no further constants (an experiment's, like a water jet's force,
+        // belong to the experiment: fcm-sim's scenario files).
+        constants: Vec::new(),
     }
 }
 

@@ -22,7 +22,7 @@
 //! name = "rod"
 //! mass = "2 kg"
 //! com = ["-0.25 m", "0 m", "0 m"]
-//! inertia = { ixx = "0.001 kg m^2", iyy = "0.04 kg m^2", izz = "0.04 kg m^2" }
+//! inertia = { ixx = "0.001 kg m^2", iyy = "0.04 kg m^2", izz = "0.04 kg m^2", ixy = "0 kg m^2", ixz = "0 kg m^2", iyz = "0 kg m^2" }
 //!
 //! [tool]
 //! link = 1
@@ -50,9 +50,9 @@ pub use diagnostic::{render_error, render_warning};
 pub use fcm_number::{Number, Rational};
 pub use load::{
     is_valid_name, load_model, load_model_with, parse_model, parse_model_with, read_source,
-    Control, Jet, LoadOptions, Model, ModelError, ModelWarning, PdGains, SmcGains,
-    AXIS_TOLERANCE, COM_EXTENT_FACTOR, COM_EXTENT_MARGIN, COM_WARNING_DISTANCE,
-    INERTIA_TOLERANCE, MAX_DERIVATION_WORK, MAX_FILE_BYTES, MAX_JOINTS, MAX_MAGNITUDE,
-    MAX_NAME_LEN, MIN_MAGNITUDE, SINGULAR_PIVOT_TOLERANCE,
+    LoadOptions, Model, ModelError, ModelWarning, AXIS_TOLERANCE, COM_EXTENT_FACTOR,
+    COM_EXTENT_MARGIN, COM_WARNING_DISTANCE, INERTIA_TOLERANCE, MAX_DERIVATION_WORK,
+    MAX_FILE_BYTES, MAX_JOINTS, MAX_MAGNITUDE, MAX_NAME_LEN, MIN_MAGNITUDE,
+    SINGULAR_PIVOT_TOLERANCE,
 };
 pub use units::{format_short, parse_quantity, Dimension, Quantity, UnitError};

@@ -1,5 +1,8 @@
 //! The model file loader: a TOML robot description (see `docs/model.md`) becomes a
-//! [`Chain`] plus the optional water jet and controller gains.
+//! [`Chain`]. A model file describes the robot only: what is done with it (controller gains,
+//! a water jet or other external forces, the experiments) is a scenario file's
+//! (`fcm_sim::scenario`); a file that still has the old `[jet]` or `[control]` tables is
+//! refused with a message saying where they now go.
 //!
 //! Every quantity carries its unit (`"275.56 mm"`) and stays an exact rational when it was
 //! typed as a decimal. Every problem is reported as a [`ModelError`] naming the file, line,
@@ -38,7 +41,8 @@
 //! min > max; zero joints; more joints than the limit ([`MAX_JOINTS`] = 32 by default;
 //! [`LoadOptions::max_joints`] sets it for a caller, and `max_joints = N` in `[model]` sets
 //! it for one file); a tool on a link that does not exist; a tool axis that is not a unit
-//! vector; as many links as joints; duplicate names; bad jet and gain values.
+//! vector; as many links as joints; duplicate names; `[jet]` and `[control]` tables (they
+//! moved to the scenario file).
 //!
 //! Warned (each warning says how to silence it):
 //! - a centre of mass far outside its link: farther from the link frame origin than
@@ -155,10 +159,6 @@ impl Default for LoadOptions {
 pub struct Model {
     /// The kinematic and inertial description.
     pub chain: Chain,
-    /// The water jet at the tool, if the file has a `[jet]` table.
-    pub jet: Option<Jet>,
-    /// Controller gains, if the file has a `[control]` table.
-    pub control: Option<Control>,
     /// The file name as given to the loader, for messages.
     pub source_name: String,
     /// Suspicious but accepted content.
@@ -186,56 +186,6 @@ impl Model {
         e.message = message.into();
         e
     }
-}
-
-/// The water jet leaving the nozzle (paper, Section 4.1).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Jet {
-    /// Water density, kg/m^3.
-    pub density: Number,
-    /// Nozzle (outlet) diameter, m.
-    pub nozzle_diameter: Number,
-    /// Exit velocity of the water, m/s.
-    pub exit_velocity: Number,
-}
-
-impl Jet {
-    /// Magnitude of the reaction force on the nozzle, `rho * (pi D^2 / 4) * v^2` in N
-    /// (paper, Eq. (6)); it acts against the jet axis. 754.3 N for the paper's cannon.
-    pub fn reaction_force(&self) -> f64 {
-        let d = self.nozzle_diameter.to_f64();
-        let v = self.exit_velocity.to_f64();
-        self.density.to_f64() * core::f64::consts::PI * d * d / 4.0 * v * v
-    }
-}
-
-/// Controller gains, one entry per joint.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Control {
-    /// Gains of the PD controller, `tau = Kp e + Kd de` (paper, Eq. (11)).
-    pub pd: Option<PdGains>,
-    /// Gains of the sliding-mode controller (paper, Eqs. (12)-(16)).
-    pub smc: Option<SmcGains>,
-}
-
-/// PD gains per joint.
-#[derive(Clone, Debug, PartialEq)]
-pub struct PdGains {
-    /// Proportional gains.
-    pub kp: Vec<f64>,
-    /// Derivative gains.
-    pub kd: Vec<f64>,
-}
-
-/// Sliding-mode gains per joint.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SmcGains {
-    /// Sliding-surface slopes `lambda > 0`.
-    pub lambda: Vec<f64>,
-    /// Switching gains `K >= 0`.
-    pub k: Vec<f64>,
-    /// Boundary-layer thicknesses `phi > 0`.
-    pub phi: Vec<f64>,
 }
 
 /// A located problem in a model file.
@@ -502,11 +452,9 @@ pub fn parse_model_with(
         span: 0..0,
         path: String::new(),
     };
-    let (chain, jet, control) = loader.model(&root)?;
+    let chain = loader.model(&root)?;
     Ok(Model {
         chain,
-        jet,
-        control,
         source_name: source_name.to_string(),
         warnings: loader.warnings,
         max_derivation_work: loader.max_work,
@@ -943,43 +891,11 @@ impl Loader<'_> {
         ])
     }
 
-    /// Per-joint gains: an array of `dof` plain numbers, each checked by `ok`.
-    fn gains(
-        &self,
-        t: &Tbl<'_, '_>,
-        key: &str,
-        dof: usize,
-        ok: fn(f64) -> bool,
-        rule: &str,
-    ) -> Result<Vec<f64>> {
-        let (v, field) = self.required(t, key)?;
-        let items = self.array(v, &field, None)?;
-        if items.len() != dof {
-            return Err(self.error(
-                v.span(),
-                &field,
-                format!("expected one gain per joint ({dof}), found {}", items.len()),
-            ));
-        }
-        let mut out = Vec::with_capacity(dof);
-        for (i, item) in items.iter().enumerate() {
-            let f = format!("{field}[{i}]");
-            let x = self.plain_number(item, &f)?.to_f64();
-            if !ok(x) {
-                return Err(self.error(item.span(), &f, format!("gain {x} must be {rule}")));
-            }
-            out.push(x);
-        }
-        Ok(out)
-    }
-
     // ---- the model ---------------------------------------------------------------------
 
-    fn model(&mut self, root: &Tbl<'_, '_>) -> Result<(Chain, Option<Jet>, Option<Control>)> {
-        self.check_keys(
-            root,
-            &["model", "joints", "links", "tool", "jet", "control"],
-        )?;
+    fn model(&mut self, root: &Tbl<'_, '_>) -> Result<Chain> {
+        self.moved_to_scenario(root)?;
+        self.check_keys(root, &["model", "joints", "links", "tool"])?;
 
         let (mv, mpath) = self.required(root, "model")?;
         let mt = self.table(mv, mpath)?;
@@ -1081,15 +997,6 @@ impl Loader<'_> {
         let (tv, tpath) = self.required(root, "tool")?;
         let tool = self.tool(tv, tpath, joints.len())?;
 
-        let jet = match self.optional(root, "jet") {
-            Some((v, path)) => Some(self.jet(v, path)?),
-            None => None,
-        };
-        let control = match self.optional(root, "control") {
-            Some((v, path)) => Some(self.control(v, path, joints.len())?),
-            None => None,
-        };
-
         let chain = Chain {
             name,
             convention,
@@ -1119,7 +1026,54 @@ impl Loader<'_> {
                 );
             }
         }
-        Ok((chain, jet, control))
+        Ok(chain)
+    }
+
+    /// The tables that moved out of the model file into the scenario file: a located error
+    /// saying where each now goes.
+    fn moved_to_scenario(&self, root: &Tbl<'_, '_>) -> Result<()> {
+        let old = root
+            .map
+            .iter()
+            .filter(|(k, _)| matches!(k.get_ref().as_ref(), "jet" | "control"))
+            .min_by_key(|(k, _)| k.span().start);
+        let Some((k, v)) = old else {
+            return Ok(());
+        };
+        let name: &str = k.get_ref().as_ref();
+        let message = if name == "jet" {
+            "`[jet]` no longer belongs in a model file: a model file describes the robot, and \
+             the water jet is part of an experiment\n\
+             help: move this table unchanged (density, nozzle_diameter, exit_velocity) to the \
+             scenario file (models/scenarios.toml) as `[jet]`; the forces it exerts are the \
+             scenario file's `[[disturbance.<name>]]` tables with `magnitude = \"jet\"`"
+                .to_string()
+        } else {
+            let tables: Vec<String> = match v.get_ref() {
+                DeValue::Table(t) => t
+                    .iter()
+                    .map(|(k, _)| {
+                        let sub: &str = k.get_ref().as_ref();
+                        format!("`[control.{sub}]` as `[gains.{sub}]`")
+                    })
+                    .collect(),
+                _ => Vec::new(),
+            };
+            format!(
+                "`[control]` no longer belongs in a model file: a model file describes the \
+                 robot, and controller gains are part of an experiment\n\
+                 help: move the gains unchanged to the scenario file (models/scenarios.toml): \
+                 {}",
+                if tables.is_empty() {
+                    "`[control.pd]` as `[gains.pd]` (kp, kd) and `[control.smc]` as \
+                     `[gains.smc]` (lambda, k, phi)"
+                        .to_string()
+                } else {
+                    tables.join(", ")
+                }
+            )
+        };
+        Err(self.error(k.span(), name, message))
     }
 
     fn unique_names<'n>(
@@ -1428,58 +1382,6 @@ impl Loader<'_> {
             ));
         }
         Ok(Tool { link, point, axis })
-    }
-
-    fn jet(&self, v: &Value<'_>, path: String) -> Result<Jet> {
-        let t = self.table(v, path)?;
-        self.check_keys(&t, &["density", "nozzle_diameter", "exit_velocity"])?;
-        let positive = |key: &str, dim: Dimension, allow_zero: bool| -> Result<Number> {
-            let (v, f) = self.required(&t, key)?;
-            let x = self.si(v, &f, dim)?;
-            if x.is_negative() || (!allow_zero && x.is_zero()) {
-                let rule = if allow_zero {
-                    "non-negative"
-                } else {
-                    "positive"
-                };
-                return Err(self.error(v.span(), &f, format!("must be {rule}")));
-            }
-            Ok(x)
-        };
-        Ok(Jet {
-            density: positive("density", Dimension::DENSITY, false)?,
-            nozzle_diameter: positive("nozzle_diameter", Dimension::LENGTH, false)?,
-            exit_velocity: positive("exit_velocity", Dimension::VELOCITY, true)?,
-        })
-    }
-
-    fn control(&self, v: &Value<'_>, path: String, dof: usize) -> Result<Control> {
-        let t = self.table(v, path)?;
-        self.check_keys(&t, &["pd", "smc"])?;
-        let pd = match self.optional(&t, "pd") {
-            Some((v, p)) => {
-                let pt = self.table(v, p)?;
-                self.check_keys(&pt, &["kp", "kd"])?;
-                Some(PdGains {
-                    kp: self.gains(&pt, "kp", dof, |x| x >= 0.0, "non-negative")?,
-                    kd: self.gains(&pt, "kd", dof, |x| x >= 0.0, "non-negative")?,
-                })
-            }
-            None => None,
-        };
-        let smc = match self.optional(&t, "smc") {
-            Some((v, p)) => {
-                let st = self.table(v, p)?;
-                self.check_keys(&st, &["lambda", "k", "phi"])?;
-                Some(SmcGains {
-                    lambda: self.gains(&st, "lambda", dof, |x| x > 0.0, "positive")?,
-                    k: self.gains(&st, "k", dof, |x| x >= 0.0, "non-negative")?,
-                    phi: self.gains(&st, "phi", dof, |x| x > 0.0, "positive")?,
-                })
-            }
-            None => None,
-        };
-        Ok(Control { pd, smc })
     }
 }
 

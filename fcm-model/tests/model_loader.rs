@@ -7,9 +7,9 @@
 
 use std::path::PathBuf;
 
+use fcm_model::Number;
 use fcm_model::{load_model, parse_model, ModelError, MAX_JOINTS};
 use fcm_model::{Angle, Convention, JointKind};
-use fcm_model::Number;
 
 fn repo(path: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -103,16 +103,37 @@ fn paper_model_is_exact() {
     );
     assert_eq!(c.tool.link, 1);
     assert_eq!(c.tool.axis, [Number::ONE, Number::ZERO, Number::ZERO]);
-    let jet = model.jet.unwrap();
-    assert_eq!(jet.nozzle_diameter, Number::ratio(7, 100));
-    assert!((jet.reaction_force() - 754.3).abs() < 0.05);
-    let control = model.control.unwrap();
-    let pd = control.pd.unwrap();
-    assert_eq!((pd.kp, pd.kd), (vec![90000.0; 2], vec![600.0; 2]));
-    let smc = control.smc.unwrap();
-    assert_eq!(smc.lambda, vec![800.0, 800.0]);
-    assert_eq!(smc.k, vec![500.0, 400.0]);
-    assert_eq!(smc.phi, vec![1.0, 1.0]);
+}
+
+/// The jet and the gains describe an experiment, not the robot: a model file that still has
+/// them is refused where they are written, saying which scenario-file tables they now are.
+#[test]
+fn old_jet_and_control_tables_say_where_they_moved() {
+    let jet = "\n[jet]\ndensity = \"1000 kg/m^3\"\nnozzle_diameter = \"7 cm\"\nexit_velocity = \"14 m/s\"\n";
+    let control = "\n[control.pd]\nkp = [90000, 90000]\nkd = [600, 600]\n\n[control.smc]\nlambda = [800, 800]\nk = [500, 400]\nphi = [1, 1]\n";
+    for (extra, field, wants) in [
+        (jet, "jet", &["`[jet]`", "scenario file", "as `[jet]`"][..]),
+        (
+            control,
+            "control",
+            &[
+                "`[control.pd]` as `[gains.pd]`",
+                "`[control.smc]` as `[gains.smc]`",
+            ],
+        ),
+    ] {
+        let text = format!("{}{extra}", fcm_text());
+        let err = parse_model(&text, "fcm.toml").expect_err("an old table must be rejected");
+        let header = 1 + text
+            .lines()
+            .position(|l| l.starts_with(&format!("[{field}")))
+            .unwrap();
+        assert_error(&err, header, field, "no longer belongs in a model file");
+        assert_eq!(err.column, 2, "{err}");
+        for w in wants {
+            assert!(err.message.contains(w), "{err} lacks {w}");
+        }
+    }
 }
 
 #[test]
@@ -134,8 +155,6 @@ fn test_models_load() {
     assert_eq!(m.chain.links[2].mass, Number::ratio(5, 4));
     assert_eq!(m.chain.links[2].inertia[0][1], Number::ratio(25, 10_000));
     assert_eq!(m.chain.joints[2].theta, Angle::Radians(0.25));
-    assert!(m.jet.is_none());
-    assert!(m.control.unwrap().smc.is_none());
 
     let m = load_model(&repo("tests/models/stanford_like.toml")).unwrap();
     assert!(m.warnings.is_empty(), "{:?}", m.warnings);
@@ -169,7 +188,7 @@ fn unknown_field() {
         "links[1].inertia.iyx",
         "unknown field `iyx`",
     );
-    let (text, err) = fcm_with("[jet]", "[water]");
+    let (text, err) = fcm_with("[tool]", "[water]\nx = 1\n\n[tool]");
     assert_error(
         &err,
         line_of(&text, "[water]"),
@@ -263,13 +282,6 @@ fn non_finite_and_malformed_numbers() {
         line_of(&text, "4.0.6"),
         "links[1].mass",
         "malformed number",
-    );
-    let (text, err) = fcm_with("kd = [600, 600]", "kd = [600, nan]");
-    assert_error(
-        &err,
-        line_of(&text, "nan]"),
-        "control.pd.kd[1]",
-        "not a finite number",
     );
     let (text, err) = fcm_with("axis = [1, 0, 0]", "axis = [inf, 0, 0]");
     assert_error(
@@ -366,11 +378,11 @@ fn tool_link_out_of_range() {
 
 #[test]
 fn toml_syntax_error() {
-    let (text, err) = fcm_with("kd = [600, 600]", "kd = [600, 600");
+    let (text, err) = fcm_with("axis = [1, 0, 0]", "axis = [1, 0, 0");
     assert!(err.message.starts_with("TOML syntax error"), "{err}");
     assert_eq!(err.field, "");
     let line = err.line;
-    assert!(line >= line_of(&text, "kd = [600, 600"), "{err}");
+    assert!(line >= line_of(&text, "axis = [1, 0, 0"), "{err}");
     let (text, err) = fcm_with("name = \"pitch\"", "name = pitch");
     assert_error(
         &err,

@@ -1,5 +1,7 @@
 //! fcm-paper: what only the firefighting-cannon paper needs. The errata report of its
-//! appendix ([`errata`]), checked term by term against fcm's derivation.
+//! appendix ([`errata`]), checked term by term against fcm's derivation, and its water jet
+//! ([`jet`]): the reaction force and the two readings of where it acts, as external forces
+//! of the simulator (fcm-sim).
 //!
 //! ```no_run
 //! let analysis = fcm_paper::errata::analyse("models/fcm.toml".as_ref()).unwrap();
@@ -9,3 +11,4 @@
 #![forbid(unsafe_code)]
 
 pub mod errata;
+pub mod jet;

@@ -3,7 +3,7 @@
 //! [`scenario`] reads the experiments of `models/scenarios.toml` (PD and SMC, without and
 //! with the water jet, and a robust SMC), [`simulate`] runs each closed loop (controller
 //! sampled with zero-order hold, plant integrated by [`integrate`]'s RK4 or Dormand-Prince,
-//! the jet of [`jet`] as the disturbance), and [`run`] writes one CSV per experiment
+//! external forces of [`force`] as the disturbance, e.g. the paper's water jet), and [`run`] writes one CSV per experiment
 //! ([`csv`]), the figures ([`plot`]) and the summary table ([`summary`]).
 //!
 //! ```no_run
@@ -15,8 +15,8 @@
 //! ```
 
 pub mod csv;
+pub mod force;
 pub mod integrate;
-pub mod jet;
 pub mod plot;
 pub mod scenario;
 pub mod simulate;

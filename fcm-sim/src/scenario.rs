@@ -1,6 +1,34 @@
 //! Scenario files: the experiments `fcm simulate` runs (`models/scenarios.toml`).
 //!
-//! A scenario file has an optional `[defaults]` table and one `[[experiment]]` table per
+//! A scenario file describes experiments on a robot; the robot itself is the model file an
+//! experiment names (`model`), which describes the robot only. Besides the experiments it
+//! holds what they share: the controller gains, the fluid jet and the named sets of external
+//! forces (disturbances) the experiments pick by name:
+//!
+//! | table                      | fields                                             |
+//! |----------------------------|----------------------------------------------------|
+//! | `[gains.pd]`               | `kp`, `kd`: one number per joint, not negative (PD, `tau = Kp e + Kd de`) |
+//! | `[gains.smc]`              | `lambda` (positive), `k` (not negative), `phi` (positive): one number per joint (sliding mode, also `smc_robust`) |
+//! | `[jet]`                    | `density` (e.g. `"1000 kg/m^3"`), `nozzle_diameter` (`"7 cm"`), `exit_velocity` (`"14 m/s"`): a fluid jet leaving the tool, whose reaction is [`momentum_flux`] |
+//! | `[[disturbance.<name>]]`   | one table per force of the disturbance `<name>`, see below |
+//! | `[defaults]`               | experiment fields for every experiment              |
+//! | `[[experiment]]`           | one experiment                                      |
+//!
+//! A force of a disturbance (see [`crate::force`]) has:
+//!
+//! | field       | values                                                               |
+//! |-------------|----------------------------------------------------------------------|
+//! | `point`     | `"tool"` (the model's tool point) or `"com"` (a link's centre of mass) |
+//! | `link`      | with `point = "com"`: the link, 1-based as in the model file's `[tool]` |
+//! | `direction` | a unit vector in the base frame, e.g. `[1, 0, 0]`, or `"tool_axis"` / `"-tool_axis"` (turns with the robot) |
+//! | `magnitude` | a force, e.g. `"754.3 N"`, or `"jet"`: the reaction of the `[jet]` table |
+//!
+//! An experiment's `disturbance` names one of these sets (or `"none"`); `jet_ramp` and
+//! `jet_ramp_time` give every force of the set a start-up ramp. The paper's two readings
+//! of its jet (`physical` and `paper`) are written this way in `models/scenarios.toml`;
+//! `fcm_paper::jet` defines them in code, and the tests check the two agree.
+//!
+//! The experiments: an optional `[defaults]` table and one `[[experiment]]` table per
 //! experiment, with the same fields (all optional except an experiment's `name`). A field
 //! not given takes the `[defaults]` value, else the built-in default below (the paper's
 //! Section 5 set-up); command-line options override both.
@@ -9,10 +37,10 @@
 //! |-----------------|------------------------------------------|--------------------|
 //! | `name`          | identifier, names the CSV                | (required)         |
 //! | `model`         | model file, relative to the scenario file| `"fcm.toml"`       |
-//! | `controller`    | `"pd"`, `"smc"`, `"smc_robust"`          | `"pd"`             |
+//! | `controller`    | `"pd"`, `"smc"`, `"smc_robust"` (gains from `[gains.pd]`, `[gains.smc]`) | `"pd"` |
 //! | `nominal_scale` | factor on masses and inertias (SMC)      | `1` (`smc`), `0.8` (`smc_robust`) |
-//! | `disturbance`   | `"none"`, `"physical"`, `"paper"`        | `"none"`           |
-//! | `jet_ramp`      | `"none"`, `"linear"`, `"smoothstep"`     | `"none"`           |
+//! | `disturbance`   | `"none"` or a `[[disturbance.<name>]]` of the file | `"none"`   |
+//! | `jet_ramp`      | `"none"`, `"linear"`, `"smoothstep"`: the disturbance's start-up | `"none"` |
 //! | `jet_ramp_time` | time, e.g. `"0.5 s"`                     | `"0.5 s"`          |
 //! | `duration`      | time                                     | `"10 s"`           |
 //! | `control_rate`  | rate, e.g. `"10 kHz"`                    | `"10 kHz"`         |
@@ -30,8 +58,11 @@
 //! | `max_steps`     | the most integration steps it takes      | [`MAX_STEPS`]      |
 //!
 //! Every value is checked before anything runs, and every error names the file, line,
-//! column and field (or the command-line option): a duration shorter than one control
-//! period, a negative ramp time, a non-positive torque limit, a trajectory frequency at or
+//! column and field (or the command-line option): gains that are not one finite number per
+//! joint of the model or have the wrong sign, a jet of zero density or diameter, a force
+//! direction that is not a unit vector or a link the model does not have, an experiment
+//! whose controller has no gains or whose disturbance is not defined, a duration shorter
+//! than one control period, a negative ramp time, a non-positive torque limit, a trajectory frequency at or
 //! above half the control rate, a Dormand-Prince `rtol` below [`MIN_RTOL`], and runs that
 //! would record more than `max_samples` samples or take more than `max_steps` steps are
 //! refused, saying how to raise the limit.
@@ -61,10 +92,10 @@ use fcm_model::{parse_quantity, Dimension};
 use fcm_runtime::control::{PdGains, SmcGains};
 use fcm_runtime::model::{self, DOF};
 
+use super::force::{momentum_flux, Direction, ExternalForce, ForceSet, Point, Ramp};
 use super::integrate::Dopri5Options;
-use super::jet::{DisturbanceModel, Jet, Ramp};
 use super::simulate::{
-    self, CannonPlant, Integrator, JetDisturbance, PdController, Sampling, Settings, SmcController,
+    self, CannonPlant, Integrator, PdController, Sampling, Settings, SmcController,
 };
 use super::trace::Trace;
 
@@ -156,18 +187,18 @@ pub fn setpoint<const N: usize>(traj: &[Sinusoid; N], t: f64) -> simulate::Setpo
 pub struct Scenario {
     /// Name (CSV file stem).
     pub name: String,
-    /// The model file the gains and jet came from.
+    /// The model file it names (checked to have the compiled-in dynamics).
     pub model_path: PathBuf,
     /// Controller.
     pub controller: ControllerKind,
     /// SMC's factor on the nominal masses and inertias.
     pub nominal_scale: f64,
-    /// PD gains of the model file.
+    /// PD gains of the scenario file (`[gains.pd]`).
     pub pd: Option<PdGains<f64>>,
-    /// SMC parameters of the model file.
+    /// SMC parameters of the scenario file (`[gains.smc]`).
     pub smc: Option<SmcGains<f64>>,
-    /// The jet (its model is `none` without a disturbance).
-    pub jet: Jet,
+    /// The external forces (named `none` and empty without a disturbance).
+    pub disturbance: ForceSet,
     /// Loop settings.
     pub settings: Settings<DOF>,
     /// Desired trajectory.
@@ -179,14 +210,14 @@ impl Scenario {
     pub fn run(&self, progress: impl FnMut(u64)) -> Result<Trace, simulate::SimError> {
         let traj = self.trajectory;
         let trajectory = move |t: f64| setpoint(&traj, t);
-        let disturbance = JetDisturbance(self.jet);
+        let disturbance = &self.disturbance;
         let run = match self.controller {
             ControllerKind::Pd => {
                 let gains = self.pd.ok_or_else(|| missing(&self.name, "pd"))?;
                 simulate::simulate(
                     &CannonPlant,
                     &PdController(gains),
-                    &disturbance,
+                    disturbance,
                     trajectory,
                     &self.settings,
                     progress,
@@ -202,7 +233,7 @@ impl Scenario {
                 simulate::simulate(
                     &CannonPlant,
                     &c,
-                    &disturbance,
+                    disturbance,
                     trajectory,
                     &self.settings,
                     progress,
@@ -212,7 +243,7 @@ impl Scenario {
         Ok(Trace::from_run(
             &self.name,
             self.controller.name(),
-            self.jet.model.name(),
+            &self.disturbance.name,
             &model::JOINT_NAMES,
             &run,
         ))
@@ -232,7 +263,7 @@ impl Scenario {
 
 fn missing(name: &str, table: &str) -> simulate::SimError {
     simulate::SimError::Settings(format!(
-        "experiment `{name}`: the model file has no [control.{table}] gains"
+        "experiment `{name}`: the scenario file has no [gains.{table}] table"
     ))
 }
 
@@ -383,6 +414,437 @@ pub struct RawScenarioFile {
     /// The experiments, in order.
     #[serde(default)]
     pub experiment: Vec<Setting<RawExperiment>>,
+    /// Controller gains (`[gains.pd]`, `[gains.smc]`).
+    #[serde(default)]
+    pub gains: Option<RawGains>,
+    /// The fluid jet at the tool (`[jet]`).
+    #[serde(default)]
+    pub jet: Option<Setting<RawJet>>,
+    /// Named sets of external forces (`[[disturbance.<name>]]`, one table per force).
+    #[serde(default)]
+    pub disturbance: BTreeMap<String, Vec<Setting<RawForce>>>,
+}
+
+/// The `[gains]` tables as written.
+#[derive(Clone, Debug, Default, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawGains {
+    /// `[gains.pd]`.
+    pub pd: Option<Setting<RawPdGains>>,
+    /// `[gains.smc]`.
+    pub smc: Option<Setting<RawSmcGains>>,
+}
+
+/// One gain per joint, each where it was written.
+pub type RawGainList = Setting<Vec<Setting<f64>>>;
+
+/// `[gains.pd]` as written: `tau = Kp e + Kd de` (paper Eq. 11).
+#[derive(Clone, Debug, Default, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawPdGains {
+    /// Proportional gains, N m/rad, not negative.
+    pub kp: RawGainList,
+    /// Derivative gains, N m s/rad, not negative.
+    pub kd: RawGainList,
+}
+
+/// `[gains.smc]` as written (paper Eq. 12-16).
+#[derive(Clone, Debug, Default, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSmcGains {
+    /// Sliding-surface slopes, 1/s, positive.
+    pub lambda: RawGainList,
+    /// Switching gains, N m, not negative.
+    pub k: RawGainList,
+    /// Boundary-layer thicknesses, rad/s, positive.
+    pub phi: RawGainList,
+}
+
+/// `[jet]` as written: quantities with units.
+#[derive(Clone, Debug, Default, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawJet {
+    /// Density of the fluid, e.g. `"1000 kg/m^3"`.
+    pub density: Setting<String>,
+    /// Diameter of the round nozzle outlet, e.g. `"7 cm"`.
+    pub nozzle_diameter: Setting<String>,
+    /// Exit velocity of the fluid, e.g. `"14 m/s"`.
+    pub exit_velocity: Setting<String>,
+}
+
+/// One force of a `[[disturbance.<name>]]` as written.
+#[derive(Clone, Debug, Default, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawForce {
+    /// `"tool"` or `"com"`.
+    pub point: Field<String>,
+    /// The link of `point = "com"`, 1-based.
+    pub link: Field<i64>,
+    /// A unit vector in the base frame, or `"tool_axis"` / `"-tool_axis"`.
+    pub direction: Field<RawDirection>,
+    /// A force such as `"754.3 N"`, or `"jet"`.
+    pub magnitude: Field<String>,
+}
+
+/// A force direction as written.
+#[derive(Clone, Debug, PartialEq, serde::Deserialize)]
+#[serde(untagged)]
+pub enum RawDirection {
+    /// `"tool_axis"`, `"+tool_axis"` or `"-tool_axis"`.
+    Named(String),
+    /// A vector in the base frame.
+    Vector(Vec<f64>),
+}
+
+/// What the experiments of a scenario file share, resolved: the gains and the named
+/// disturbances (their forces without a ramp; each experiment gives them its own).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Shared {
+    /// `[gains.pd]`.
+    pub pd: Option<PdGains<f64>>,
+    /// `[gains.smc]`.
+    pub smc: Option<SmcGains<f64>>,
+    /// The reaction of `[jet]`, N ([`momentum_flux`]).
+    pub jet_force: Option<f64>,
+    /// The `[[disturbance.<name>]]` sets by name.
+    pub disturbances: BTreeMap<String, Vec<ExternalForce>>,
+}
+
+/// Where a gain table or force was written, for located errors.
+struct FileOrigin<'a> {
+    file: &'a str,
+    text: &'a str,
+}
+
+impl FileOrigin<'_> {
+    fn error(&self, span: &Option<Range<usize>>, field: &str, message: String) -> ScenarioError {
+        ScenarioError(Box::new(ModelError::at(
+            self.file,
+            self.text,
+            span.clone().unwrap_or(0..0),
+            field,
+            message,
+        )))
+    }
+
+    /// One finite gain per joint, each satisfying `ok` (`rule` says how in messages).
+    fn gains(
+        &self,
+        list: &RawGainList,
+        field: &str,
+        ok: fn(f64) -> bool,
+        rule: &str,
+    ) -> Result<[f64; DOF], ScenarioError> {
+        if list.value.len() != DOF {
+            return Err(self.error(
+                &list.span,
+                field,
+                format!(
+                    "has {} gains; the model has {DOF} joints ({}), one gain each",
+                    list.value.len(),
+                    model::JOINT_NAMES.join(", ")
+                ),
+            ));
+        }
+        let mut out = [0.0; DOF];
+        for (j, x) in list.value.iter().enumerate() {
+            if !(x.value.is_finite() && ok(x.value)) {
+                return Err(self.error(
+                    &x.span,
+                    &format!("{field}[{j}]"),
+                    format!(
+                        "the gain of joint {} must be {rule}, got {}",
+                        j + 1,
+                        x.value
+                    ),
+                ));
+            }
+            out[j] = x.value;
+        }
+        Ok(out)
+    }
+
+    /// A quantity of `dimension`, positive (or not negative with `allow_zero`).
+    fn quantity(
+        &self,
+        x: &Setting<String>,
+        field: &str,
+        dimension: Dimension,
+        example: &str,
+        allow_zero: bool,
+    ) -> Result<f64, ScenarioError> {
+        let v =
+            parse_si(&x.value, dimension, example).map_err(|e| self.error(&x.span, field, e))?;
+        if v < 0.0 || (!allow_zero && v == 0.0) {
+            let rule = if allow_zero {
+                "not negative"
+            } else {
+                "positive"
+            };
+            return Err(self.error(
+                &x.span,
+                field,
+                format!("must be {rule}, got \"{}\"", x.value),
+            ));
+        }
+        Ok(v)
+    }
+
+    fn force(
+        &self,
+        raw: &Setting<RawForce>,
+        field: &str,
+        jet_force: Option<f64>,
+    ) -> Result<ExternalForce, ScenarioError> {
+        let f = &raw.value;
+        let missing = |key: &str, what: &str| {
+            self.error(&raw.span, field, format!("missing field `{key}`: {what}"))
+        };
+        let point_setting = f
+            .point
+            .as_ref()
+            .ok_or_else(|| missing("point", "where the force acts, \"tool\" or \"com\""))?;
+        let point = match point_setting.value.as_str() {
+            "tool" => {
+                if let Some(l) = &f.link {
+                    return Err(self.error(
+                        &l.span,
+                        &format!("{field}.link"),
+                        "a force at the tool needs no link (the model's [tool] names it)".into(),
+                    ));
+                }
+                Point::Tool
+            }
+            "com" => {
+                let l = f.link.as_ref().ok_or_else(|| {
+                    missing(
+                        "link",
+                        "the link whose centre of mass the force acts at (1-based)",
+                    )
+                })?;
+                if !(1..=DOF as i64).contains(&l.value) {
+                    return Err(self.error(
+                        &l.span,
+                        &format!("{field}.link"),
+                        format!(
+                            "link {} does not exist: the model has links 1 to {DOF} (1-based)",
+                            l.value
+                        ),
+                    ));
+                }
+                Point::CentreOfMass(l.value as usize - 1)
+            }
+            other => {
+                return Err(self.error(
+                    &point_setting.span,
+                    &format!("{field}.point"),
+                    format!(
+                        "unknown point \"{}\"; expected tool or com",
+                        other.escape_default()
+                    ),
+                ))
+            }
+        };
+        let d = f.direction.as_ref().ok_or_else(|| {
+            missing(
+                "direction",
+                "a unit vector in the base frame such as [1, 0, 0], or \"tool_axis\" / \"-tool_axis\"",
+            )
+        })?;
+        let dfield = format!("{field}.direction");
+        let direction = match &d.value {
+            RawDirection::Named(n) => match n.as_str() {
+                "tool_axis" | "+tool_axis" => Direction::ToolAxis(1.0),
+                "-tool_axis" => Direction::ToolAxis(-1.0),
+                other => {
+                    return Err(self.error(
+                        &d.span,
+                        &dfield,
+                        format!(
+                            "unknown direction \"{}\"; expected a unit vector such as \
+                             [1, 0, 0], tool_axis or -tool_axis",
+                            other.escape_default()
+                        ),
+                    ))
+                }
+            },
+            RawDirection::Vector(v) => {
+                let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+                if v.len() != 3 || !norm.is_finite() || (norm - 1.0).abs() > 1e-9 {
+                    return Err(self.error(
+                        &d.span,
+                        &dfield,
+                        if v.len() != 3 {
+                            format!("a direction has 3 components (x, y, z), got {}", v.len())
+                        } else {
+                            format!(
+                                "the direction must be a finite unit vector in the base frame; \
+                                 its length is {norm}"
+                            )
+                        },
+                    ));
+                }
+                Direction::Fixed([v[0], v[1], v[2]])
+            }
+        };
+        let m = f.magnitude.as_ref().ok_or_else(|| {
+            missing(
+                "magnitude",
+                "a force such as \"754.3 N\", or \"jet\" (the reaction of [jet])",
+            )
+        })?;
+        let mfield = format!("{field}.magnitude");
+        let magnitude = if m.value == "jet" {
+            jet_force.ok_or_else(|| {
+                self.error(
+                    &m.span,
+                    &mfield,
+                    "\"jet\" is the reaction of the file's [jet] table, and the file has none\n\
+                     help: add [jet] with density, nozzle_diameter and exit_velocity, or give \
+                     the force in N"
+                        .into(),
+                )
+            })?
+        } else {
+            let v = parse_si(&m.value, Dimension::FORCE, "754.3 N")
+                .map_err(|e| self.error(&m.span, &mfield, e))?;
+            if !(0.0..=1e9).contains(&v) {
+                return Err(self.error(
+                    &m.span,
+                    &mfield,
+                    format!(
+                        "a magnitude is not negative and at most 1e9 N (the direction gives \
+                         the sign), got {} N",
+                        g(v)
+                    ),
+                ));
+            }
+            v
+        };
+        Ok(ExternalForce {
+            point,
+            direction,
+            magnitude,
+            ramp: Ramp::None,
+        })
+    }
+}
+
+/// Resolves the tables the experiments of a file share (gains, jet, disturbances).
+fn shared(raw: &RawScenarioFile, file: &str, text: &str) -> Result<Shared, ScenarioError> {
+    let o = FileOrigin { file, text };
+    let nonneg: fn(f64) -> bool = |x| x >= 0.0;
+    let positive: fn(f64) -> bool = |x| x > 0.0;
+    let gains = raw.gains.as_ref();
+    let pd = match gains.and_then(|g| g.pd.as_ref()) {
+        None => None,
+        Some(p) => Some(PdGains {
+            kp: o.gains(
+                &p.value.kp,
+                "gains.pd.kp",
+                nonneg,
+                "finite and not negative",
+            )?,
+            kd: o.gains(
+                &p.value.kd,
+                "gains.pd.kd",
+                nonneg,
+                "finite and not negative",
+            )?,
+        }),
+    };
+    let smc = match gains.and_then(|g| g.smc.as_ref()) {
+        None => None,
+        Some(p) => Some(SmcGains {
+            lambda: o.gains(
+                &p.value.lambda,
+                "gains.smc.lambda",
+                positive,
+                "finite and positive",
+            )?,
+            k: o.gains(&p.value.k, "gains.smc.k", nonneg, "finite and not negative")?,
+            phi: o.gains(
+                &p.value.phi,
+                "gains.smc.phi",
+                positive,
+                "finite and positive",
+            )?,
+        }),
+    };
+    let jet_force = match &raw.jet {
+        None => None,
+        Some(j) => {
+            let j = &j.value;
+            let density = o.quantity(
+                &j.density,
+                "jet.density",
+                Dimension::DENSITY,
+                "1000 kg/m^3",
+                false,
+            )?;
+            let d = o.quantity(
+                &j.nozzle_diameter,
+                "jet.nozzle_diameter",
+                Dimension::LENGTH,
+                "7 cm",
+                false,
+            )?;
+            let v = o.quantity(
+                &j.exit_velocity,
+                "jet.exit_velocity",
+                Dimension::VELOCITY,
+                "14 m/s",
+                true,
+            )?;
+            let f = momentum_flux(density, d, v);
+            if !(f.is_finite() && f <= 1e9) {
+                return Err(o.error(
+                    &j.density.span,
+                    "jet",
+                    format!(
+                        "the jet's reaction rho pi D^2 / 4 v^2 is {} N: at most 1e9 N",
+                        g(f)
+                    ),
+                ));
+            }
+            Some(f)
+        }
+    };
+    let mut disturbances = BTreeMap::new();
+    for (name, forces) in &raw.disturbance {
+        let first = forces.first().and_then(|f| f.span.clone());
+        let field = format!("disturbance.{name}");
+        if name == "none" || !fcm_model::is_valid_name(name) {
+            let shown: String = name
+                .chars()
+                .take(64)
+                .flat_map(char::escape_default)
+                .collect();
+            return Err(o.error(
+                &first,
+                &field,
+                if name == "none" {
+                    "`none` is the disturbance without forces and cannot be redefined".into()
+                } else {
+                    format!(
+                        "\"{shown}\" must be ASCII letters, digits, `_`, `-` or `.`, starting \
+                         with a letter or `_`, at most 64 characters"
+                    )
+                },
+            ));
+        }
+        let mut set = Vec::with_capacity(forces.len());
+        for (i, f) in forces.iter().enumerate() {
+            set.push(o.force(f, &format!("{field}[{i}]"), jet_force)?);
+        }
+        disturbances.insert(name.clone(), set);
+    }
+    Ok(Shared {
+        pd,
+        smc,
+        jet_force,
+        disturbances,
+    })
 }
 
 /// A problem in a scenario file, on the command line, or in a model file an experiment
@@ -608,11 +1070,13 @@ impl Origin<'_> {
 }
 
 /// Resolves one experiment: built-in defaults, then `raw` (already layered), against the
-/// model files under `base` (the scenario file's folder); `origin` locates its values.
+/// model files under `base` (the scenario file's folder) and the tables the file's
+/// experiments share; `origin` locates its values.
 pub fn resolve(
     raw: &RawExperiment,
     base: &Path,
     models: &mut ModelCache,
+    shared: &Shared,
     origin: &Origin<'_>,
 ) -> Result<Scenario, ScenarioError> {
     let table = Some(origin.table.clone());
@@ -679,8 +1143,7 @@ pub fn resolve(
             "model",
             format!(
                 "{} describes other dynamics than the model compiled into this binary ({why}): \
-                 the simulator integrates the compiled-in model and takes only the gains and \
-                 the jet from the file\nhelp: rebuild with this model (`cargo run --release \
+                 the simulator integrates the compiled-in model\nhelp: rebuild with this model (`cargo run --release \
                  -- simulate` rebuilds after an edit of models/fcm.toml; for another file, \
                  FCM_MODEL=<absolute path> cargo run --release -- simulate)",
                 model_path.display()
@@ -721,62 +1184,57 @@ pub fn resolve(
             ),
         ));
     }
-    let control = model.control.as_ref();
-    let model_err = |e: String| err(&at(&raw.model), "model", e);
-    let pd = match control.and_then(|c| c.pd.as_ref()) {
-        Some(g) => Some(PdGains {
-            kp: array(&g.kp, "kp").map_err(model_err)?,
-            kd: array(&g.kd, "kd").map_err(model_err)?,
-        }),
-        None => None,
-    };
-    let smc = match control.and_then(|c| c.smc.as_ref()) {
-        Some(g) => Some(SmcGains {
-            lambda: array(&g.lambda, "lambda").map_err(model_err)?,
-            k: array(&g.k, "k").map_err(model_err)?,
-            phi: array(&g.phi, "phi").map_err(model_err)?,
-        }),
-        None => None,
-    };
     let (needs, has) = match controller {
-        ControllerKind::Pd => ("pd", pd.is_some()),
-        _ => ("smc", smc.is_some()),
+        ControllerKind::Pd => ("pd", shared.pd.is_some()),
+        _ => ("smc", shared.smc.is_some()),
     };
     if !has {
         return Err(err(
             &at(&raw.controller).or(table.clone()),
             "controller",
             format!(
-                "{} has no [control.{needs}] table for controller \"{}\"",
-                model_path.display(),
-                controller.name()
+                "controller \"{}\" needs gains, and the scenario file has no [gains.{needs}] \
+                 table\nhelp: add it, one number per joint: {}",
+                controller.name(),
+                if needs == "pd" {
+                    "`[gains.pd]` with `kp = [...]` and `kd = [...]`"
+                } else {
+                    "`[gains.smc]` with `lambda = [...]`, `k = [...]` and `phi = [...]`"
+                }
             ),
         ));
     }
 
     let disturbance = match &raw.disturbance {
-        None => DisturbanceModel::None,
-        Some(d) => DisturbanceModel::parse(&d.value).ok_or_else(|| {
-            err(
-                &d.span,
-                "disturbance",
-                format!(
-                    "unknown disturbance \"{}\"; expected none, physical or paper",
-                    d.value.escape_default()
-                ),
-            )
-        })?,
-    };
-    let force = match (&model.jet, disturbance) {
-        (_, DisturbanceModel::None) => 0.0,
-        (Some(j), _) => j.reaction_force(),
-        (None, _) => {
-            return Err(err(
-                &at(&raw.disturbance),
-                "disturbance",
-                format!("{} has no [jet] table", model_path.display()),
-            ))
-        }
+        None => None,
+        Some(d) if d.value == "none" => None,
+        Some(d) => match shared.disturbances.get_key_value(&d.value) {
+            Some((name, forces)) => Some((name.clone(), forces)),
+            None => {
+                let defined: Vec<&str> = shared.disturbances.keys().map(String::as_str).collect();
+                let mut names = vec!["none"];
+                names.extend(&defined);
+                let last = names.pop().unwrap_or("none");
+                let expected = if names.is_empty() {
+                    last.to_string()
+                } else {
+                    format!("{} or {last}", names.join(", "))
+                };
+                return Err(err(
+                    &d.span,
+                    "disturbance",
+                    format!(
+                        "unknown disturbance \"{}\"; expected {expected}",
+                        d.value.escape_default(),
+                    ) + if defined.is_empty() {
+                        "\nhelp: a disturbance is a set of external forces defined in the \
+                         scenario file, one `[[disturbance.<name>]]` table per force"
+                    } else {
+                        " (the file's [[disturbance.<name>]] tables)"
+                    },
+                ));
+            }
+        },
     };
     let ramp_time = match &raw.jet_ramp_time {
         None => 0.5,
@@ -1110,18 +1568,24 @@ pub fn resolve(
             out
         }
     };
+    let disturbance = match disturbance {
+        None => ForceSet::none(),
+        Some((name, forces)) => ForceSet {
+            name,
+            forces: forces
+                .iter()
+                .map(|f| ExternalForce { ramp, ..*f })
+                .collect(),
+        },
+    };
     Ok(Scenario {
         name,
         model_path,
         controller,
         nominal_scale,
-        pd,
-        smc,
-        jet: Jet {
-            force,
-            ramp,
-            model: disturbance,
-        },
+        pd: shared.pd,
+        smc: shared.smc,
+        disturbance,
         settings: Settings {
             duration,
             sampling,
@@ -1149,7 +1613,15 @@ pub fn load_scenarios(
     };
     let raw: RawScenarioFile = toml::from_str(&text).map_err(|e| {
         let span = e.span().unwrap_or(0..0);
-        located(span, "", e.message().trim().to_string())
+        let mut message = e.message().trim().to_string();
+        if message.starts_with("unknown field `control`") {
+            // the old model-file tables, moved here under another name
+            message.push_str(
+                "\nhelp: in a scenario file the controller gains are `[gains.pd]` (kp, kd) and \
+                 `[gains.smc]` (lambda, k, phi)",
+            );
+        }
+        located(span, "", message)
     })?;
     let defaults = raw.defaults.clone().map(|d| d.value).unwrap_or_default();
     if let Some(n) = &defaults.name {
@@ -1170,16 +1642,39 @@ pub fn load_scenarios(
             source_text: None,
         })));
     }
+    let shared = shared(&raw, &file, &text)?;
     let base = path.parent().unwrap_or(Path::new("."));
     let mut models = ModelCache::default();
     let mut out: Vec<Scenario> = Vec::new();
     // Table spans cover their headers only: a table's values lie between its header and
     // the next one.
+    let gains = raw.gains.as_ref();
     let mut headers: Vec<usize> = raw
         .experiment
         .iter()
         .chain(&raw.defaults)
         .filter_map(|t| t.span.as_ref().map(|s| s.start))
+        .chain(
+            raw.jet
+                .iter()
+                .filter_map(|t| t.span.as_ref().map(|s| s.start)),
+        )
+        .chain(
+            gains
+                .and_then(|g| g.pd.as_ref())
+                .and_then(|t| t.span.as_ref().map(|s| s.start)),
+        )
+        .chain(
+            gains
+                .and_then(|g| g.smc.as_ref())
+                .and_then(|t| t.span.as_ref().map(|s| s.start)),
+        )
+        .chain(
+            raw.disturbance
+                .values()
+                .flatten()
+                .filter_map(|t| t.span.as_ref().map(|s| s.start)),
+        )
         .collect();
     headers.sort_unstable();
     for (i, e) in raw.experiment.iter().enumerate() {
@@ -1197,7 +1692,7 @@ pub fn load_scenarios(
             region: table.start..end,
             table,
         };
-        let s = resolve(&layered, base, &mut models, &origin)?;
+        let s = resolve(&layered, base, &mut models, &shared, &origin)?;
         if let Some(j) = out.iter().position(|o| o.name == s.name) {
             let span = layered.name.as_ref().and_then(|n| n.span.clone());
             return Err(origin.error(

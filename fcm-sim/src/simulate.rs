@@ -3,15 +3,16 @@
 //!
 //! [`simulate`] is generic over a small [`Plant`], [`Controller`] and [`Disturbance`], so
 //! the same loop that runs the cannon also runs linear plants whose response is known in
-//! closed form (the tests do that). [`CannonPlant`], [`PdController`], [`SmcController`]
-//! and [`JetDisturbance`] are the paper's pieces on the generated model.
+//! closed form (the tests do that). [`CannonPlant`] is the generated model, [`PdController`]
+//! and [`SmcController`] the paper's controllers on it, and a [`ForceSet`] of external forces
+//! the disturbance.
 
 use fcm_runtime::control::{self, Desired, PdGains, SmcGains, SmcModel};
 use fcm_runtime::dynamics;
 use fcm_runtime::model::DOF;
 
+use super::force::ForceSet;
 use super::integrate::{self, Dopri5Options, Dopri5Stats, IntegrateError};
-use super::jet::Jet;
 
 /// Joint-space dynamics `qdd = f(q, qd, tau)`, `tau` including external torques.
 pub trait Plant<const N: usize> {
@@ -436,13 +437,10 @@ impl Controller<DOF> for SmcController {
     }
 }
 
-/// The jet as a disturbance on the cannon.
-#[derive(Clone, Copy, Debug)]
-pub struct JetDisturbance(pub Jet);
-
-impl Disturbance<DOF> for JetDisturbance {
+/// External forces as the disturbance: their summed joint torques.
+impl Disturbance<DOF> for ForceSet {
     #[inline]
     fn torque(&self, t: f64, q: &[f64; DOF]) -> [f64; DOF] {
-        self.0.torque(t, q)
+        ForceSet::torque(self, t, q)
     }
 }

@@ -9,8 +9,13 @@
 //!   desired state.
 //! * Controller: the paper's SMC (Eq. 12-16) on the generated `M`, `C qd + G`, compensating
 //!   the known jet torque at the sample, at [`CONTROL_HZ`] with zero-order hold.
-//! * Jet (model `paper`): the force `(+F, 0, 0)` in the base frame at link 2's centre of
-//!   mass, `F = JET_REACTION_FORCE`, i.e. `tau_ext = com_force_torque(q, [0,0,0, F,0,0])`.
+//! * Jet (the `paper` reading, `fcm_paper::jet::paper`): the force `(+F, 0, 0)` in the base
+//!   frame at link 2's centre of mass, `F` = [`JET_FORCE`], i.e.
+//!   `tau_ext = com_force_torque(q, [0,0,0, F,0,0])`.
+//!
+//! The firmware cannot read the scenario file, so the experiment's numbers are constants
+//! here; `tests/firmware.rs` checks them against the paper's scenario
+//! (`tests/scenarios/paper.toml`, the frozen copy of models/scenarios.toml).
 //! * Plant: the generated forward dynamics under `tau + tau_ext(q)`, RK4 with [`SUBSTEPS`]
 //!   steps per control period.
 
@@ -27,12 +32,18 @@ pub const DURATION_S: u32 = 10;
 /// Control steps of the paper's 10 s.
 pub const FULL_STEPS: u32 = DURATION_S * CONTROL_HZ;
 
-/// SMC gains of models/fcm.toml `[control.smc]` (Section 5.2).
+/// Sliding-surface slopes `lambda`, 1/s: the paper's scenario `[gains.smc]` (Section 5.2,
+/// "lambda = [800; 800]").
 pub const LAMBDA: [f64; DOF] = [800.0, 800.0];
-/// Switching gains `K`, N m.
+/// Switching gains `K`, N m (Section 5.2, "K = [500; 400]").
 pub const K: [f64; DOF] = [500.0, 400.0];
-/// Boundary layer `phi`, rad/s.
+/// Boundary layer `phi`, rad/s (Section 5.2, "phi = 1").
 pub const PHI: [f64; DOF] = [1.0, 1.0];
+
+/// The water jet's reaction `F = rho (pi D^2 / 4) v^2`, N, for the paper's nozzle (Section
+/// 4.1: `rho = 1000 kg/m^3`, `D = 7 cm`, `v = 14 m/s`; 754.3 N): the paper's scenario
+/// `[jet]`, i.e. `fcm_paper::jet::reaction_force()`, to the last bit.
+pub const JET_FORCE: f64 = 754.2963961269094;
 
 /// Trajectory amplitude, rad, and angular frequency, rad/s (0.5 Hz).
 pub const AMPLITUDE: f64 = 0.1;
@@ -112,7 +123,7 @@ pub fn desired<R: Real>(t: R) -> Desired<R> {
 #[inline(always)]
 pub fn jet_torque<R: Real>(q: &[R; DOF]) -> [R; DOF] {
     let z = R::ZERO;
-    model::com_force_torque(q, &[z, z, z, R::lit(model::JET_REACTION_FORCE), z, z])
+    model::com_force_torque(q, &[z, z, z, R::lit(JET_FORCE), z, z])
 }
 
 /// The paper's SMC law on the exact model (scale 1), prepared once before the loop.
