@@ -20,7 +20,7 @@ pub struct SimulateArgs {
     /// Override every experiment's controller: pd, smc, smc_robust.
     #[arg(long)]
     pub controller: Option<String>,
-    /// Override the disturbance model: none, physical, paper.
+    /// Override the disturbance: none, or a set of external forces the scenario file defines ([[disturbance.NAME]]; models/scenarios.toml: physical, paper).
     #[arg(long)]
     pub disturbance: Option<String>,
     /// Override the integrator: rk4, dopri5.

@@ -157,6 +157,7 @@ fn every_rule_has_a_file() {
         "name",
         "underflow",
         "encoding",
+        "moved-to-scenario",
     ] {
         assert!(rules.contains(&rule), "no corpus file for rule {rule}");
     }

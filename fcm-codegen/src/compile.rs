@@ -173,21 +173,15 @@ impl Config {
 /// The module facts of a chain.
 pub fn module_info(model: &Model, source: &str) -> ModuleInfo {
     let chain: &Chain = &model.chain;
-    let mut constants = Vec::new();
-    if let Some(jet) = &model.jet {
-        constants.push((
-            "JET_REACTION_FORCE".to_string(),
-            "Magnitude of the water jet's reaction force `rho pi D^2 / 4 v^2`, N.".to_string(),
-            jet.reaction_force(),
-        ));
-    }
     ModuleInfo {
         source: source.to_string(),
         model_name: chain.name.clone(),
         joint_names: chain.joints.iter().map(|j| j.name.clone()).collect(),
         joint_limits: chain.joints.iter().map(|j| j.limits).collect(),
         kinds: chain.joints.iter().map(|j| j.kind).collect(),
-        constants,
+        // The robot has no further constants (an experiment's, like a water jet's force,
+        // belong to the experiment: fcm-sim's scenario files).
+        constants: Vec::new(),
     }
 }
 
