@@ -1,21 +1,27 @@
 //! The rigid-body derivation: a [`Chain`] in, symbolic `M(q)`, `C(q, qd)`, `G(q)`,
-//! inverse dynamics and tool kinematics out, for any number of joints.
+//! inverse dynamics and tool kinematics out, for any number of joints. This module holds
+//! the options, the [`Derivation`] and the entry points; `derive_within` reads as the
+//! sequence of the derivation:
 //!
-//! - link transforms from the D-H table, with `sin q_i`, `cos q_i` as atoms;
-//! - centres of mass, joint axes, linear and angular Jacobians (geometric, by cross products);
-//! - `M = sum_i m_i Jv_i^T Jv_i + Jw_i^T R_i I_i R_i^T Jw_i`;
-//! - `C` from the Christoffel symbols of `M`, so `Mdot - 2C` is skew-symmetric;
-//! - `G = dP/dq` with `P = -sum_i m_i g . p_ci`;
-//! - `tau = M qdd + C qd + G`, simplified as one expression per joint;
-//! - the tool point, its axis, its 3 x n linear Jacobian `J` and `J^T f`.
+//! 1. kinematics (`kinematics`): link frames from the D-H table, with `sin q_i`,
+//!    `cos q_i` as atoms; joint axes, centres of mass and their Jacobians;
+//! 2. the formulation: the closed forms of `lagrangian` (expanded `M`, `C` from
+//!    its Christoffel symbols, `G = dP/dq`, `tau = M qdd + C qd + G`), or
+//!    `recursive` (`M` by CRBA, `tau` and `C qd` by RNEA);
+//! 3. the outputs of the tool and of external forces (`tool`);
+//! 4. folding the constant angles into numbers, then the kinetic energy.
 //!
-//! Every quantity is simplified as it is formed ([`Simplifier`]), so intermediate results
-//! stay canonical and shared.
+//! Every quantity is simplified as it is formed ([`fcm_symbolic::Simplifier`]), so intermediate results
+//! stay canonical and shared. The order in which expressions are created decides the
+//! canonical order of terms in the results, so the steps must keep their order (the
+//! snapshots of the equations and of the generated code check it).
 
-use std::collections::{BTreeMap, HashMap};
+use fcm_model::{Chain, Model, ModelError};
+use fcm_symbolic::{Arena, Id, Number, Var, VarKind};
 
-use fcm_model::{Angle, Chain, Convention, JointKind, Model, ModelError};
-use fcm_symbolic::{Arena, Id, Number, Simplifier, Var, VarKind};
+use crate::builder::Builder;
+use crate::lagrangian::Dynamics;
+use crate::{kinematics, lagrangian, recursive, tool};
 
 /// How the derivation treats numeric model parameters.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -78,7 +84,7 @@ pub struct DeriveOptions {
     /// results hold exactly as identities in those symbols, which is what exact checks such
     /// as the skew-symmetry of `Mdot - 2C` need; [`Derivation::evaluate`] still works.
     pub fold_angles: bool,
-    /// The most simplifier work ([`Simplifier::work`]) [`try_derive`] spends before it
+    /// The most simplifier work ([`fcm_symbolic::Simplifier::work`]) [`try_derive`] spends before it
     /// gives up; [`MAX_WORK`] by default. [`derive()`] ignores it.
     pub max_work: u64,
 }
@@ -184,158 +190,6 @@ pub struct Derivation {
     pub link_frames: Vec<([[Id; 3]; 3], [Id; 3])>,
 }
 
-type V3 = [Id; 3];
-type M3 = [[Id; 3]; 3];
-
-struct Builder {
-    ar: Arena,
-    simp: Simplifier,
-    mode: Parameters,
-    params: Vec<(Var, Number)>,
-    angles: BTreeMap<Var, f64>,
-    fold: bool,
-    /// Constant angles that are not multiples of 90 degrees become `f64` constants at once
-    /// (the recursive formulation, folding): as symbols they would make every expansion a
-    /// polynomial in two more atoms per angle, for exact identities that the recursive
-    /// form, built of opaque temporaries, cannot use (an 8-joint chain with 30 degree
-    /// twists: 77 s and 1.9 GB with symbols, 7 s and 0.5 GB without).
-    numeric_angles: bool,
-    /// [`DeriveOptions::max_work`], and whether it was reached: from then on every
-    /// simplification returns zero, so that the rest of the derivation is instant and its
-    /// result is discarded.
-    max_work: u64,
-    exhausted: bool,
-}
-
-impl Builder {
-    fn s(&mut self, id: Id) -> Id {
-        if self.exhausted {
-            return self.ar.int(0);
-        }
-        let r = self.simp.simplify(&mut self.ar, id);
-        if self.simp.work() > self.max_work {
-            self.exhausted = true;
-        }
-        r
-    }
-
-    fn num(&mut self, n: Number) -> Id {
-        self.ar.num(n)
-    }
-
-    /// `(cos, sin)` of a constant angle: exact numbers for multiples of 90 degrees,
-    /// otherwise `cos(x)`, `sin(x)` of a symbol `x` that [`Builder::fold_angles`] replaces
-    /// by its value at the end, so that `cos^2 + sin^2` cancels exactly on the way.
-    fn angle(&mut self, name: &str, angle: &Angle) -> (Id, Id) {
-        let (c, s) = angle.cos_sin();
-        if (c.is_exact() && s.is_exact()) || self.numeric_angles {
-            return (self.ar.num(c), self.ar.num(s));
-        }
-        let v = self.ar.symbol(name, VarKind::Parameter);
-        self.angles.insert(v, angle.radians());
-        let x = self.ar.var(v);
-        (self.ar.cos(x), self.ar.sin(x))
-    }
-
-    /// `(cos theta, sin theta, d)` of joint `k` (1-based) with position symbol `q`:
-    /// `theta = q + theta_offset` for a revolute joint, `d = q + d_offset` for a prismatic one.
-    fn joint_motion(&mut self, joint: &fcm_model::Joint, k: usize, q: Var) -> (Id, Id, Id) {
-        let qv = self.ar.var(q);
-        let (c0, s0) = self.angle(&format!("theta{k}"), &joint.theta);
-        match joint.kind {
-            JointKind::Revolute => {
-                let (cq, sq) = (self.ar.cos(qv), self.ar.sin(qv));
-                // cos(q + t0) = cq c0 - sq s0, sin(q + t0) = sq c0 + cq s0
-                let (x1, x2) = (self.ar.mul(cq, c0), self.ar.mul(sq, s0));
-                let ct = self.ar.sub(x1, x2);
-                let (y1, y2) = (self.ar.mul(sq, c0), self.ar.mul(cq, s0));
-                let st = self.ar.add(y1, y2);
-                (ct, st, self.param(&format!("d{k}"), joint.d))
-            }
-            JointKind::Prismatic => {
-                let off = self.param(&format!("d{k}"), joint.d);
-                (c0, s0, self.ar.add(qv, off))
-            }
-        }
-    }
-
-    /// Replaces the angle symbols by their values and re-simplifies.
-    fn fold_angles(&mut self, id: Id) -> Id {
-        if self.angles.is_empty() || !self.fold {
-            return id;
-        }
-        let map: HashMap<Var, Id> = self
-            .angles
-            .iter()
-            .map(|(&v, &x)| (v, self.ar.num(Number::float(x).unwrap_or(Number::ZERO))))
-            .collect();
-        let r = self.ar.substitute(id, &map);
-        self.s(r)
-    }
-
-    /// A parameter: a constant, or a symbol with a recorded value.
-    fn param(&mut self, name: &str, value: Number) -> Id {
-        if self.mode == Parameters::Numeric || value.is_zero() {
-            return self.ar.num(value);
-        }
-        let v = self.ar.symbol(name, VarKind::Parameter);
-        if !self.params.iter().any(|(w, _)| *w == v) {
-            self.params.push((v, value));
-        }
-        self.ar.var(v)
-    }
-
-    fn add3(&mut self, a: V3, b: V3) -> V3 {
-        [0, 1, 2].map(|i| {
-            let x = self.ar.add(a[i], b[i]);
-            self.s(x)
-        })
-    }
-
-    fn sub3(&mut self, a: V3, b: V3) -> V3 {
-        [0, 1, 2].map(|i| {
-            let x = self.ar.sub(a[i], b[i]);
-            self.s(x)
-        })
-    }
-
-    fn dot(&mut self, a: V3, b: V3) -> Id {
-        let t: Vec<Id> = (0..3).map(|i| self.ar.mul(a[i], b[i])).collect();
-        let x = self.ar.sum(&t);
-        self.s(x)
-    }
-
-    fn cross(&mut self, a: V3, b: V3) -> V3 {
-        [(1, 2), (2, 0), (0, 1)].map(|(i, j)| {
-            let p = self.ar.mul(a[i], b[j]);
-            let q = self.ar.mul(a[j], b[i]);
-            let x = self.ar.sub(p, q);
-            self.s(x)
-        })
-    }
-
-    fn mat_vec(&mut self, m: &M3, v: V3) -> V3 {
-        [0, 1, 2].map(|i| self.dot(m[i], v))
-    }
-
-    fn mat_t_vec(&mut self, m: &M3, v: V3) -> V3 {
-        [0, 1, 2].map(|i| {
-            let col = [m[0][i], m[1][i], m[2][i]];
-            self.dot(col, v)
-        })
-    }
-
-    fn mat_mul(&mut self, a: &M3, b: &M3) -> M3 {
-        let mut out = *a;
-        for (i, row) in out.iter_mut().enumerate() {
-            for (j, x) in row.iter_mut().enumerate() {
-                *x = self.dot(a[i], [b[0][j], b[1][j], b[2][j]]);
-            }
-        }
-        out
-    }
-}
-
 /// Derives the dynamics and tool kinematics of `chain`, however long it takes (trusted
 /// chains: tests, benchmarks); [`try_derive`] bounds the work.
 pub fn derive(chain: &Chain, options: &DeriveOptions) -> Derivation {
@@ -376,21 +230,11 @@ pub fn derive_model(model: &Model, options: &DeriveOptions) -> Result<Derivation
     })
 }
 
-// Index loops over matrix entries read like the formulas they implement.
-#[allow(clippy::needless_range_loop)]
+/// The derivation of `chain`, with the simplifier's work bounded by `max_work`, and
+/// whether that bound was reached (the result is then meaningless).
 fn derive_within(chain: &Chain, options: &DeriveOptions, max_work: u64) -> (Derivation, bool) {
     let n = chain.dof();
-    let mut b = Builder {
-        ar: Arena::new(),
-        simp: Simplifier::with_budget(options.budget),
-        mode: options.parameters,
-        params: Vec::new(),
-        angles: BTreeMap::new(),
-        fold: options.fold_angles,
-        numeric_angles: false,
-        max_work: u64::MAX,
-        exhausted: false,
-    };
+    let mut b = Builder::new(options);
     let q: Vec<Var> = (1..=n)
         .map(|i| b.ar.symbol(&format!("q{i}"), VarKind::Position))
         .collect();
@@ -403,332 +247,68 @@ fn derive_within(chain: &Chain, options: &DeriveOptions, max_work: u64) -> (Deri
     let force = ["fx", "fy", "fz"].map(|s| b.ar.symbol(s, VarKind::Rate));
 
     let zero = b.ar.int(0);
-    let one = b.ar.int(1);
     let lagrangian = options.method.resolve(chain) == Method::Lagrangian;
     b.numeric_angles = !lagrangian && options.fold_angles;
     b.max_work = max_work;
 
-    // ---- kinematics: world pose of every link frame, joint axes and origins
-    let mut rot: M3 = [[one, zero, zero], [zero, one, zero], [zero, zero, one]];
-    let mut pos: V3 = [zero, zero, zero];
-    let mut axes: Vec<V3> = Vec::with_capacity(n);
-    let mut origins: Vec<V3> = Vec::with_capacity(n);
-    let mut frames: Vec<(M3, V3)> = Vec::with_capacity(n);
-    for (i, joint) in chain.joints.iter().enumerate() {
-        let k = i + 1;
-        let (ca, sa) = b.angle(&format!("alpha{k}"), &joint.alpha);
-        let (ct, st, d) = b.joint_motion(joint, k, q[i]);
-        let a = b.param(&format!("a{k}"), joint.a);
-        let (local_r, local_p): (M3, V3) = match chain.convention {
-            Convention::Standard => {
-                let m = |ar: &mut Arena, x: Id, y: Id| ar.mul(x, y);
-                let st_ca = m(&mut b.ar, st, ca);
-                let st_sa = m(&mut b.ar, st, sa);
-                let ct_ca = m(&mut b.ar, ct, ca);
-                let ct_sa = m(&mut b.ar, ct, sa);
-                let n_st_ca = b.ar.neg(st_ca);
-                let n_ct_sa = b.ar.neg(ct_sa);
-                let act = m(&mut b.ar, a, ct);
-                let ast = m(&mut b.ar, a, st);
-                (
-                    [[ct, n_st_ca, st_sa], [st, ct_ca, n_ct_sa], [zero, sa, ca]],
-                    [act, ast, d],
-                )
-            }
-            Convention::Modified => {
-                let m = |ar: &mut Arena, x: Id, y: Id| ar.mul(x, y);
-                let n_st = b.ar.neg(st);
-                let ca_st = m(&mut b.ar, ca, st);
-                let ca_ct = m(&mut b.ar, ca, ct);
-                let sa_st = m(&mut b.ar, sa, st);
-                let sa_ct = m(&mut b.ar, sa, ct);
-                let n_sa = b.ar.neg(sa);
-                let sad = m(&mut b.ar, sa, d);
-                let n_sad = b.ar.neg(sad);
-                let cad = m(&mut b.ar, ca, d);
-                (
-                    [[ct, n_st, zero], [ca_st, ca_ct, n_sa], [sa_st, sa_ct, ca]],
-                    [a, n_sad, cad],
-                )
-            }
-        };
-        let local_r = local_r.map(|row| row.map(|x| b.s(x)));
-        let local_p = local_p.map(|x| b.s(x));
-        if chain.convention == Convention::Standard {
-            axes.push([rot[0][2], rot[1][2], rot[2][2]]);
-            origins.push(pos);
+    // ---- kinematics, and each link's share of the expanded M as soon as its Jacobians
+    // are known (in this order, which fixes the order of the terms)
+    let lf = kinematics::link_frames(&mut b, chain, &q);
+    let mut expanded_m = lagrangian.then(|| vec![vec![zero; n]; n]);
+    let mut com_world = Vec::with_capacity(n);
+    let mut com_jacobians = Vec::with_capacity(n);
+    for i in 0..n {
+        let body = kinematics::link_body(&mut b, chain, &lf, i);
+        if let Some(m) = &mut expanded_m {
+            lagrangian::add_link_inertia(&mut b, m, &body);
         }
-        let moved = b.mat_vec(&rot, local_p);
-        pos = b.add3(pos, moved);
-        rot = b.mat_mul(&rot, &local_r);
-        if chain.convention == Convention::Modified {
-            axes.push([rot[0][2], rot[1][2], rot[2][2]]);
-            origins.push(pos);
-        }
-        frames.push((rot, pos));
+        com_world.push(body.com);
+        com_jacobians.push(body.jv);
     }
 
-    // ---- centres of mass and Jacobians
-    let revolute: Vec<bool> = chain
-        .joints
-        .iter()
-        .map(|j| j.kind == JointKind::Revolute)
-        .collect();
-    let mut com_world: Vec<V3> = Vec::with_capacity(n);
-    let mut com_jacobians: Vec<Vec<V3>> = Vec::with_capacity(n);
-    let mut mass_matrix = vec![vec![zero; n]; n];
-    for (i, link) in chain.links.iter().enumerate() {
-        let k = i + 1;
-        let (r_i, p_i) = frames[i];
-        let r = [
-            b.param(&format!("rx{k}"), link.com[0]),
-            b.param(&format!("ry{k}"), link.com[1]),
-            b.param(&format!("rz{k}"), link.com[2]),
-        ];
-        let off = b.mat_vec(&r_i, r);
-        let pc = b.add3(p_i, off);
-        com_world.push(pc);
-        let mass = b.param(&format!("m{k}"), link.mass);
-        let names = [
-            ["Ixx", "Ixy", "Ixz"],
-            ["Ixy", "Iyy", "Iyz"],
-            ["Ixz", "Iyz", "Izz"],
-        ];
-        let mut inertia: M3 = [[zero; 3]; 3];
-        for rr in 0..3 {
-            for cc in 0..3 {
-                inertia[rr][cc] = b.param(&format!("{}{k}", names[rr][cc]), link.inertia[rr][cc]);
-            }
+    // ---- the formulation: M, C, C qd, P, G and tau
+    let mut dynamics = match expanded_m {
+        Some(m) => {
+            let m = lagrangian::simplify_symmetric(&mut b, m);
+            lagrangian::closed_forms(&mut b, chain, m, &com_world, &q, &qd, &qdd)
         }
-        // Jv columns (world) and Jw columns in the link frame, for joints 0..=i
-        let mut jv: Vec<V3> = Vec::with_capacity(i + 1);
-        let mut jw: Vec<V3> = Vec::with_capacity(i + 1);
-        for j in 0..=i {
-            if revolute[j] {
-                let lever = b.sub3(pc, origins[j]);
-                jv.push(b.cross(axes[j], lever));
-                jw.push(b.mat_t_vec(&r_i, axes[j]));
-            } else {
-                jv.push(axes[j]);
-                jw.push([zero; 3]);
-            }
-        }
-        com_jacobians.push(jv.clone());
-        if !lagrangian {
-            continue;
-        }
-        let iw: Vec<V3> = jw.iter().map(|&w| b.mat_vec(&inertia, w)).collect();
-        for r0 in 0..=i {
-            for c0 in r0..=i {
-                let lin = b.dot(jv[r0], jv[c0]);
-                let lin = b.ar.mul(mass, lin);
-                let rot_part = b.dot(jw[r0], iw[c0]);
-                let x = b.ar.sum(&[mass_matrix[r0][c0], lin, rot_part]);
-                mass_matrix[r0][c0] = x;
-            }
-        }
-    }
-    for r0 in 0..n {
-        for c0 in r0..n {
-            let x = b.s(mass_matrix[r0][c0]);
-            mass_matrix[r0][c0] = x;
-            mass_matrix[c0][r0] = x;
-        }
-    }
-    let frames_j = (!lagrangian).then(|| joint_frames(&mut b, chain, &q));
-    if let Some(jf) = &frames_j {
-        mass_matrix = crba(&mut b, jf);
-    }
-
-    // ---- Coriolis matrix from the Christoffel symbols
-    // dm[k][i][j] = d M_ij / d q_k
-    let mut dm = vec![vec![vec![zero; n]; n]; n];
-    for (k, &qk) in q.iter().enumerate() {
-        for r0 in 0..n {
-            for c0 in r0..n {
-                let d = b.ar.diff(mass_matrix[r0][c0], qk);
-                let d = b.s(d);
-                dm[k][r0][c0] = d;
-                dm[k][c0][r0] = d;
-            }
-        }
-    }
-    let half = Number::ratio(1, 2);
-    let mut coriolis_matrix = vec![vec![zero; n]; n];
-    for k in 0..n {
-        for j in 0..n {
-            let mut parts = Vec::with_capacity(3 * n);
-            for (i, &qdi) in qd.iter().enumerate() {
-                let v = b.ar.var(qdi);
-                let g1 = b.ar.mul(dm[i][k][j], v);
-                let g2 = b.ar.mul(dm[j][k][i], v);
-                let g3 = b.ar.mul(dm[k][i][j], v);
-                parts.push((g1, half));
-                parts.push((g2, half));
-                parts.push((g3, half.neg()));
-            }
-            let x = b.ar.linear_combination(&parts);
-            coriolis_matrix[k][j] = b.s(x);
-        }
-    }
-    let qd_ids: Vec<Id> = qd.iter().map(|&v| b.ar.var(v)).collect();
-    let qdd_ids: Vec<Id> = qdd.iter().map(|&v| b.ar.var(v)).collect();
-    let mut coriolis_torque: Vec<Id> = (0..n)
-        .map(|k| {
-            let t: Vec<Id> = (0..n)
-                .map(|j| b.ar.mul(coriolis_matrix[k][j], qd_ids[j]))
-                .collect();
-            let x = b.ar.sum(&t);
-            b.s(x)
-        })
-        .collect();
-
-    // ---- gravity
-    let gravity_vec: V3 = gravity_parameters(&mut b, chain);
-    let mut pe_terms = Vec::with_capacity(n);
-    for (i, link) in chain.links.iter().enumerate() {
-        let mass = b.param(&format!("m{}", i + 1), link.mass);
-        let h = b.dot(gravity_vec, com_world[i]);
-        let t = b.ar.mul(mass, h);
-        pe_terms.push((t, Number::MINUS_ONE));
-    }
-    let pe = b.ar.linear_combination(&pe_terms);
-    let potential_energy = b.s(pe);
-    let gravity: Vec<Id> = q
-        .iter()
-        .map(|&qk| {
-            let d = b.ar.diff(potential_energy, qk);
-            b.s(d)
-        })
-        .collect();
-
-    // ---- inverse dynamics
-    let mut inverse_dynamics: Vec<Id> = (0..n)
-        .map(|k| {
-            let mut t: Vec<Id> = (0..n)
-                .map(|j| b.ar.mul(mass_matrix[k][j], qdd_ids[j]))
-                .collect();
-            t.push(coriolis_torque[k]);
-            t.push(gravity[k]);
-            let x = b.ar.sum(&t);
-            b.s(x)
-        })
-        .collect();
-
-    let mut recursive_bias = None;
-    if let Some(jf) = &frames_j {
-        inverse_dynamics = rnea(&mut b, jf, gravity_vec, &qd_ids, &qdd_ids);
-        let zeros = vec![zero; n];
-        recursive_bias = Some(rnea(&mut b, jf, gravity_vec, &qd_ids, &zeros));
-        // C qd is the Newton-Euler torque at qdd = 0 without gravity: O(n) temporaries
-        // instead of the n^2 products of the Christoffel matrix
-        coriolis_torque = rnea(&mut b, jf, [zero; 3], &qd_ids, &zeros);
-    }
-
-    // ---- tool
-    let tool = &chain.tool;
-    let tl = tool.link.min(n.saturating_sub(1));
-    let (r_t, p_t) = frames[tl];
-    let point = tool.point.map(|x| b.num(x));
-    let axis = tool.axis.map(|x| b.num(x));
-    let off = b.mat_vec(&r_t, point);
-    let tool_position = b.add3(p_t, off);
-    let tool_axis = b.mat_vec(&r_t, axis);
-    let mut tool_jacobian = vec![vec![zero; n]; 3];
-    for j in 0..=tl {
-        let col = if revolute[j] {
-            let lever = b.sub3(tool_position, origins[j]);
-            b.cross(axes[j], lever)
-        } else {
-            axes[j]
-        };
-        for (row, x) in tool_jacobian.iter_mut().zip(col) {
-            row[j] = x;
-        }
-    }
-    let f_ids = force.map(|v| b.ar.var(v));
-    let tool_force_torque: Vec<Id> = (0..n)
-        .map(|j| {
-            let col = [
-                tool_jacobian[0][j],
-                tool_jacobian[1][j],
-                tool_jacobian[2][j],
-            ];
-            b.dot(col, f_ids)
-        })
-        .collect();
-
-    // torques of one force per link, applied at its centre of mass
-    let link_forces: Vec<[Var; 3]> = (1..=n)
-        .map(|k| ["x", "y", "z"].map(|c| b.ar.symbol(&format!("f{k}{c}"), VarKind::Rate)))
-        .collect();
-    let mut com_force_torque: Vec<Id> = Vec::with_capacity(n);
-    for j in 0..n {
-        let mut terms = Vec::new();
-        for (i, jv) in com_jacobians.iter().enumerate() {
-            if let Some(col) = jv.get(j) {
-                let fi = link_forces[i].map(|v| b.ar.var(v));
-                terms.push(b.dot(*col, fi));
-            }
-        }
-        let x = b.ar.sum(&terms);
-        com_force_torque.push(b.s(x));
-    }
-
-    // constant angles that are not multiples of 90 degrees become numbers only now
-    let mut fold = |m: &mut Vec<Vec<Id>>| {
-        for row in m.iter_mut() {
-            for x in row.iter_mut() {
-                *x = b.fold_angles(*x);
-            }
+        None => {
+            let jf = recursive::joint_frames(&mut b, chain, &q);
+            let m = recursive::crba(&mut b, &jf);
+            // C from the Christoffel symbols of the CRBA's M, G from P; the closed forms
+            // of tau and C qd are replaced by Newton-Euler's
+            let mut d = lagrangian::closed_forms(&mut b, chain, m, &com_world, &q, &qd, &qdd);
+            recursive::newton_euler(&mut b, &jf, &qd, &qdd, &mut d);
+            d
         }
     };
-    fold(&mut mass_matrix);
-    fold(&mut coriolis_matrix);
-    fold(&mut tool_jacobian);
-    let fold_vec = |b: &mut Builder, v: &mut [Id]| {
-        for x in v.iter_mut() {
-            *x = b.fold_angles(*x);
-        }
-    };
-    let mut gravity = gravity;
-    let mut tool_force_torque = tool_force_torque;
-    let mut tool_position = tool_position;
-    let mut tool_axis = tool_axis;
-    fold_vec(&mut b, &mut coriolis_torque);
-    fold_vec(&mut b, &mut gravity);
-    fold_vec(&mut b, &mut inverse_dynamics);
-    fold_vec(&mut b, &mut tool_force_torque);
-    fold_vec(&mut b, &mut com_force_torque);
-    fold_vec(&mut b, &mut tool_position);
-    fold_vec(&mut b, &mut tool_axis);
-    let potential_energy = b.fold_angles(potential_energy);
-    let bias: Vec<Id> = match recursive_bias {
-        Some(v) => v.into_iter().map(|x| b.fold_angles(x)).collect(),
-        None => (0..n)
-            .map(|k| {
-                let x = b.ar.add(coriolis_torque[k], gravity[k]);
-                b.s(x)
-            })
-            .collect(),
-    };
-    for (r, p) in frames.iter_mut() {
-        for row in r.iter_mut() {
-            fold_vec(&mut b, row);
-        }
-        fold_vec(&mut b, p);
-    }
 
+    // ---- the tool, and the forces at the centres of mass
+    let mut at_tool = tool::tool(&mut b, chain, &lf, &force);
+    let link_forces = tool::link_force_symbols(&mut b, n);
+    let mut com_force_torque = tool::com_force_torque(&mut b, &com_jacobians, &link_forces);
+
+    // ---- constant angles that are not multiples of 90 degrees become numbers only now
+    let mut frames = lf.frames;
+    let bias = fold(
+        &mut b,
+        &mut dynamics,
+        &mut at_tool,
+        &mut com_force_torque,
+        &mut frames,
+    );
     if !b.fold {
         // unfolded angle symbols evaluate like parameters
         for (&v, &x) in &b.angles {
             b.params.push((v, Number::float(x).unwrap_or(Number::ZERO)));
         }
     }
+    let qd_ids: Vec<Id> = qd.iter().map(|&v| b.ar.var(v)).collect();
     let kinetic_energy = {
-        let t = crate::kinetic_energy::kinetic_energy(&mut b.ar, &mass_matrix, &qd_ids);
+        let t = crate::kinetic_energy::kinetic_energy(&mut b.ar, &dynamics.mass_matrix, &qd_ids);
         b.s(t)
     };
+
     let exhausted = b.exhausted;
     let d = Derivation {
         symbols: Symbols {
@@ -741,17 +321,17 @@ fn derive_within(chain: &Chain, options: &DeriveOptions, max_work: u64) -> (Deri
         },
         arena: b.ar,
         dof: n,
-        mass_matrix,
-        coriolis_matrix,
-        coriolis_torque,
-        gravity,
+        mass_matrix: dynamics.mass_matrix,
+        coriolis_matrix: dynamics.coriolis_matrix,
+        coriolis_torque: dynamics.coriolis_torque,
+        gravity: dynamics.gravity,
         bias,
-        potential_energy,
-        inverse_dynamics,
-        tool_position,
-        tool_axis,
-        tool_jacobian,
-        tool_force_torque,
+        potential_energy: dynamics.potential_energy,
+        inverse_dynamics: dynamics.inverse_dynamics,
+        tool_position: at_tool.position,
+        tool_axis: at_tool.axis,
+        tool_jacobian: at_tool.jacobian,
+        tool_force_torque: at_tool.force_torque,
         com_force_torque,
         kinetic_energy,
         link_frames: frames,
@@ -759,20 +339,43 @@ fn derive_within(chain: &Chain, options: &DeriveOptions, max_work: u64) -> (Deri
     (d, exhausted)
 }
 
-/// Gravity as expressions: with symbolic parameters, a single nonzero component becomes
-/// `+-g`.
-fn gravity_parameters(b: &mut Builder, chain: &Chain) -> V3 {
-    let nonzero: Vec<usize> = (0..3).filter(|&i| !chain.gravity[i].is_zero()).collect();
-    if b.mode == Parameters::Symbolic && nonzero.len() == 1 {
-        let i = nonzero[0];
-        let gval = chain.gravity[i];
-        let g = b.param("g", gval.abs());
-        let mut out = [b.ar.int(0); 3];
-        out[i] = if gval.is_negative() { b.ar.neg(g) } else { g };
-        return out;
+/// Folds the constant angles into every result ([`Builder::fold_angles`]), and returns the
+/// bias `C qd + G`: folded if the formulation formed it, otherwise summed from the folded
+/// `C qd` and `G`.
+fn fold(
+    b: &mut Builder,
+    d: &mut Dynamics,
+    at_tool: &mut tool::Tool,
+    com_force_torque: &mut [Id],
+    frames: &mut [([[Id; 3]; 3], [Id; 3])],
+) -> Vec<Id> {
+    b.fold_mat(&mut d.mass_matrix);
+    b.fold_mat(&mut d.coriolis_matrix);
+    b.fold_mat(&mut at_tool.jacobian);
+    b.fold_vec(&mut d.coriolis_torque);
+    b.fold_vec(&mut d.gravity);
+    b.fold_vec(&mut d.inverse_dynamics);
+    b.fold_vec(&mut at_tool.force_torque);
+    b.fold_vec(com_force_torque);
+    b.fold_vec(&mut at_tool.position);
+    b.fold_vec(&mut at_tool.axis);
+    d.potential_energy = b.fold_angles(d.potential_energy);
+    let bias: Vec<Id> = match d.bias.take() {
+        Some(v) => v.into_iter().map(|x| b.fold_angles(x)).collect(),
+        None => (0..d.gravity.len())
+            .map(|k| {
+                let x = b.ar.add(d.coriolis_torque[k], d.gravity[k]);
+                b.s(x)
+            })
+            .collect(),
+    };
+    for (r, p) in frames.iter_mut() {
+        for row in r.iter_mut() {
+            b.fold_vec(row);
+        }
+        b.fold_vec(p);
     }
-    let names = ["gx", "gy", "gz"];
-    [0, 1, 2].map(|i| b.param(names[i], chain.gravity[i]))
+    bias
 }
 
 impl Derivation {
@@ -807,321 +410,4 @@ impl Derivation {
         };
         self.arena.eval(roots, &value)
     }
-}
-
-// ------------------------------------------------------------------------------------------
-// Recursive algorithms over symbols (composite rigid body for M, Newton-Euler for tau), in
-// joint frames: frame i has its z axis along joint i's axis and its origin on it. Every
-// intermediate vector is frozen into a shared temporary (SYMORO's customised approach), so
-// the equations grow with the chain instead of exploding.
-
-/// The inertial data of one link about its joint frame's origin.
-struct JointFrameBody {
-    mass: Id,
-    /// First moment `m r` (r: centre of mass in the joint frame).
-    first_moment: V3,
-    /// Rotational inertia about the joint frame's origin.
-    inertia: M3,
-}
-
-/// Constant transform from joint frame `i-1` to the frame in which joint `i` turns:
-/// `Rx(alpha_c) Tx(a_c)`, then `Rz(theta) Tz(d)`.
-struct JointFrames {
-    /// Rotation of joint frame `i` in joint frame `i-1`.
-    rot: Vec<M3>,
-    /// Origin of joint frame `i` in joint frame `i-1`.
-    pos: Vec<V3>,
-    /// Link data in joint frames.
-    bodies: Vec<JointFrameBody>,
-    /// `true` for revolute joints.
-    revolute: Vec<bool>,
-}
-
-impl Builder {
-    fn freeze(&mut self, id: Id) -> Id {
-        if self.exhausted {
-            return self.ar.int(0);
-        }
-        self.simp.freeze(&mut self.ar, id)
-    }
-
-    fn freeze3(&mut self, v: V3) -> V3 {
-        v.map(|x| self.freeze(x))
-    }
-
-    fn scale3(&mut self, k: Id, v: V3) -> V3 {
-        v.map(|x| {
-            let p = self.ar.mul(k, x);
-            self.s(p)
-        })
-    }
-
-    fn rx(&mut self, c: Id, s: Id) -> M3 {
-        let zero = self.ar.int(0);
-        let one = self.ar.int(1);
-        let ns = self.ar.neg(s);
-        [[one, zero, zero], [zero, c, ns], [zero, s, c]]
-    }
-
-    fn transpose(m: &M3) -> M3 {
-        [0, 1, 2].map(|i| [m[0][i], m[1][i], m[2][i]])
-    }
-}
-
-/// Joint frames, relative transforms and link data in them, from the D-H table.
-fn joint_frames(b: &mut Builder, chain: &Chain, q: &[Var]) -> JointFrames {
-    let n = chain.dof();
-    let zero = b.ar.int(0);
-    let one = b.ar.int(1);
-    let mut out = JointFrames {
-        rot: Vec::with_capacity(n),
-        pos: Vec::with_capacity(n),
-        bodies: Vec::with_capacity(n),
-        revolute: Vec::with_capacity(n),
-    };
-    for (i, joint) in chain.joints.iter().enumerate() {
-        let k = i + 1;
-        // the constant part: Rx(alpha_c) Tx(a_c)
-        let (a_c, ca, sa) = match chain.convention {
-            Convention::Modified => {
-                let (ca, sa) = b.angle(&format!("alpha{k}"), &joint.alpha);
-                (b.param(&format!("a{k}"), joint.a), ca, sa)
-            }
-            Convention::Standard if i == 0 => (zero, one, zero),
-            Convention::Standard => {
-                let prev = &chain.joints[i - 1];
-                let (ca, sa) = b.angle(&format!("alpha{i}"), &prev.alpha);
-                (b.param(&format!("a{i}"), prev.a), ca, sa)
-            }
-        };
-        let (ct, st, d) = b.joint_motion(joint, k, q[i]);
-        let (ct, st, d) = (b.s(ct), b.s(st), b.s(d));
-        let rxa = b.rx(ca, sa);
-        let nst = b.ar.neg(st);
-        let rz = [[ct, nst, zero], [st, ct, zero], [zero, zero, one]];
-        out.rot.push(b.mat_mul(&rxa, &rz));
-        let sad = b.ar.mul(sa, d);
-        let nsad = b.ar.neg(sad);
-        let cad = b.ar.mul(ca, d);
-        out.pos.push([a_c, b.s(nsad), b.s(cad)]);
-        out.revolute.push(joint.kind == JointKind::Revolute);
-
-        // link i's data, given in link frame i, moved into joint frame i
-        let link = &chain.links[i];
-        let mass = b.param(&format!("m{k}"), link.mass);
-        let r = [
-            b.param(&format!("rx{k}"), link.com[0]),
-            b.param(&format!("ry{k}"), link.com[1]),
-            b.param(&format!("rz{k}"), link.com[2]),
-        ];
-        let names = [
-            ["Ixx", "Ixy", "Ixz"],
-            ["Ixy", "Iyy", "Iyz"],
-            ["Ixz", "Iyz", "Izz"],
-        ];
-        let mut ic: M3 = [[zero; 3]; 3];
-        for rr in 0..3 {
-            for cc in 0..3 {
-                ic[rr][cc] = b.param(&format!("{}{k}", names[rr][cc]), link.inertia[rr][cc]);
-            }
-        }
-        let (r, ic) = match chain.convention {
-            Convention::Modified => (r, ic),
-            Convention::Standard => {
-                // link frame i = joint frame i * Tx(a_i) Rx(alpha_i)
-                let (ca, sa) = b.angle(&format!("alpha{k}"), &joint.alpha);
-                let rl = b.rx(ca, sa);
-                let a = b.param(&format!("a{k}"), joint.a);
-                let rr = b.mat_vec(&rl, r);
-                let r = b.add3([a, zero, zero], rr);
-                let tmp = b.mat_mul(&rl, &ic);
-                let ic = b.mat_mul(&tmp, &Builder::transpose(&rl));
-                (r, ic)
-            }
-        };
-        let h = b.scale3(mass, r);
-        // J = Ic + m (|r|^2 1 - r r^T) = Ic + |r|^2 m 1 - r h^T
-        let rr = b.dot(r, r);
-        let mut inertia = ic;
-        for (row, irow) in inertia.iter_mut().enumerate() {
-            for (col, x) in irow.iter_mut().enumerate() {
-                let rh = b.ar.mul(r[row], h[col]);
-                let mut t = vec![*x];
-                t.push(b.ar.neg(rh));
-                if row == col {
-                    t.push(b.ar.mul(mass, rr));
-                }
-                let e = b.ar.sum(&t);
-                *x = b.s(e);
-            }
-        }
-        out.bodies.push(JointFrameBody {
-            mass,
-            first_moment: h,
-            inertia,
-        });
-    }
-    out
-}
-
-/// `M(q)` by the composite-rigid-body algorithm.
-fn crba(b: &mut Builder, jf: &JointFrames) -> Vec<Vec<Id>> {
-    let n = jf.rot.len();
-    let zero = b.ar.int(0);
-    let mut m = vec![vec![zero; n]; n];
-    // composite bodies, tip to base
-    let mut comp: Vec<(Id, V3, M3)> = jf
-        .bodies
-        .iter()
-        .map(|x| (x.mass, x.first_moment, x.inertia))
-        .collect();
-    for i in (1..n).rev() {
-        let (mc, hc, jc) = comp[i];
-        let (r, p) = (jf.rot[i], jf.pos[i]);
-        let h1 = b.mat_vec(&r, hc);
-        let rj = b.mat_mul(&r, &jc);
-        let j1 = b.mat_mul(&rj, &Builder::transpose(&r));
-        let mp = b.scale3(mc, p);
-        let pp = b.dot(p, p);
-        let ph = b.dot(p, h1);
-        let (pm, hm, jm) = comp[i - 1];
-        let mass = b.ar.add(pm, mc);
-        let mass = b.freeze(mass);
-        let hsum = b.add3(hm, h1);
-        let h = b.add3(hsum, mp);
-        let h = b.freeze3(h);
-        let mut jn = jm;
-        for row in 0..3 {
-            for col in row..3 {
-                // J1 + mc (|p|^2 1 - p p^T) + (2 p.h1 1 - p h1^T - h1 p^T)
-                let mut t = vec![jm[row][col], j1[row][col]];
-                let mpp = b.ar.mul(mp[row], p[col]);
-                t.push(b.ar.neg(mpp));
-                let x1 = b.ar.mul(p[row], h1[col]);
-                let x2 = b.ar.mul(h1[row], p[col]);
-                t.push(b.ar.neg(x1));
-                t.push(b.ar.neg(x2));
-                if row == col {
-                    t.push(b.ar.mul(mc, pp));
-                    t.push(b.ar.scale(ph, Number::int(2)));
-                }
-                let e = b.ar.sum(&t);
-                let e = b.freeze(e);
-                jn[row][col] = e;
-                jn[col][row] = e;
-            }
-        }
-        comp[i - 1] = (mass, h, jn);
-    }
-    for i in 0..n {
-        let (mc, hc, jc) = comp[i];
-        // wrench (force f, moment n about the origin) of composite i under unit qdd_i
-        let (mut f, mut nm) = if jf.revolute[i] {
-            let nhy = b.ar.neg(hc[1]);
-            ([nhy, hc[0], zero], [jc[0][2], jc[1][2], jc[2][2]])
-        } else {
-            let nhx = b.ar.neg(hc[0]);
-            ([zero, zero, mc], [hc[1], nhx, zero])
-        };
-        m[i][i] = if jf.revolute[i] { nm[2] } else { f[2] };
-        for j in (0..i).rev() {
-            let (r, p) = (jf.rot[j + 1], jf.pos[j + 1]);
-            let f1 = b.mat_vec(&r, f);
-            let n1 = b.mat_vec(&r, nm);
-            let pf = b.cross(p, f1);
-            let n2 = b.add3(n1, pf);
-            f = b.freeze3(f1);
-            nm = b.freeze3(n2);
-            let x = if jf.revolute[j] { nm[2] } else { f[2] };
-            m[i][j] = x;
-            m[j][i] = x;
-        }
-    }
-    for row in m.iter_mut() {
-        for x in row.iter_mut() {
-            *x = b.s(*x);
-        }
-    }
-    m
-}
-
-/// `tau(q, qd, qdd)` by recursive Newton-Euler (with gravity); `qd`, `qdd` may be zero
-/// nodes.
-fn rnea(b: &mut Builder, jf: &JointFrames, gravity: V3, qd: &[Id], qdd: &[Id]) -> Vec<Id> {
-    let n = jf.rot.len();
-    let zero = b.ar.int(0);
-    let mut w: V3 = [zero; 3];
-    let mut wd: V3 = [zero; 3];
-    let mut a: V3 = gravity.map(|g| b.ar.neg(g));
-    let mut forces: Vec<(V3, V3)> = Vec::with_capacity(n);
-    for i in 0..n {
-        let (r, p) = (jf.rot[i], jf.pos[i]);
-        // acceleration of the new origin, in the parent frame, then rotated
-        let wp = b.cross(w, p);
-        let wwp = b.cross(w, wp);
-        let wdp = b.cross(wd, p);
-        let acc = b.add3(a, wdp);
-        let acc = b.add3(acc, wwp);
-        let mut ai = b.mat_t_vec(&r, acc);
-        let wi0 = b.mat_t_vec(&r, w);
-        let wdi0 = b.mat_t_vec(&r, wd);
-        let (wi, wdi) = if jf.revolute[i] {
-            let z = [zero, zero, qd[i]];
-            let wz = b.cross(wi0, z);
-            let wd1 = b.add3(wdi0, wz);
-            let wd2 = b.add3(wd1, [zero, zero, qdd[i]]);
-            (b.add3(wi0, z), wd2)
-        } else {
-            let z = [zero, zero, qd[i]];
-            let wz = b.cross(wi0, z);
-            let two_wz = wz.map(|x| b.ar.scale(x, Number::int(2)));
-            let a1 = b.add3(ai, two_wz);
-            ai = b.add3(a1, [zero, zero, qdd[i]]);
-            (wi0, wdi0)
-        };
-        w = b.freeze3(wi);
-        wd = b.freeze3(wdi);
-        a = b.freeze3(ai);
-        let body = &jf.bodies[i];
-        let h = body.first_moment;
-        // f = m a + wd x h + w x (w x h);  n = J wd + w x (J w) + h x a
-        let ma = b.scale3(body.mass, a);
-        let wdh = b.cross(wd, h);
-        let wh = b.cross(w, h);
-        let wwh = b.cross(w, wh);
-        let f1 = b.add3(ma, wdh);
-        let f = b.add3(f1, wwh);
-        let jwd = b.mat_vec(&body.inertia, wd);
-        let jw = b.mat_vec(&body.inertia, w);
-        let wjw = b.cross(w, jw);
-        let ha = b.cross(h, a);
-        let n1 = b.add3(jwd, wjw);
-        let nn = b.add3(n1, ha);
-        forces.push((b.freeze3(f), b.freeze3(nn)));
-    }
-    let mut tau = vec![zero; n];
-    let mut f_child: V3 = [zero; 3];
-    let mut n_child: V3 = [zero; 3];
-    for i in (0..n).rev() {
-        let (fi, ni) = forces[i];
-        let (f, nm) = if i + 1 < n {
-            let (r, p) = (jf.rot[i + 1], jf.pos[i + 1]);
-            let rf = b.mat_vec(&r, f_child);
-            let rn = b.mat_vec(&r, n_child);
-            let prf = b.cross(p, rf);
-            let f = b.add3(fi, rf);
-            let n1 = b.add3(ni, rn);
-            (f, b.add3(n1, prf))
-        } else {
-            (fi, ni)
-        };
-        f_child = b.freeze3(f);
-        n_child = b.freeze3(nm);
-        tau[i] = if jf.revolute[i] {
-            n_child[2]
-        } else {
-            f_child[2]
-        };
-    }
-    tau.into_iter().map(|x| b.s(x)).collect()
 }

@@ -13,9 +13,14 @@
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
 
+mod builder;
 mod derivation;
+mod kinematics;
 mod kinetic_energy;
+mod lagrangian;
 mod outputs;
+mod recursive;
+mod tool;
 
 pub use derivation::{
     derive, derive_model, try_derive, Derivation, DerivationTooLarge, DeriveOptions, Method,
