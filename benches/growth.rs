@@ -8,8 +8,7 @@
 
 use std::time::Instant;
 
-use fcm_codegen::emit::OpCounts;
-use fcm_codegen::generate::{generate, ModuleInfo};
+use fcm_codegen::{generate, ModuleInfo, OpCounts};
 use fcm_dynamics::{derive, DeriveOptions, Method};
 use fcm_model::{Angle, Chain, Convention, Joint, JointKind, Link, Number, Tool};
 

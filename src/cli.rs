@@ -263,7 +263,7 @@ pub fn run(cli: Cli) -> Result<String, Failure> {
 }
 
 /// The operation-count table of `fcm emit --stats`.
-pub fn stats_table(counts: &[(String, fcm_codegen::emit::OpCounts)]) -> String {
+pub fn stats_table(counts: &[(String, fcm_codegen::OpCounts)]) -> String {
     let mut out = format!(
         "{:<24} {:>7} {:>7} {:>5} {:>5} {:>5} {:>5} {:>5}\n",
         "function", "mul", "add", "neg", "div", "sin", "cos", "sqrt"

@@ -1,7 +1,7 @@
 //! Renders derived equations as text, LaTeX or JSON, one entry per matrix element.
 //!
 //! Each group of equations (M, C, G, tau, the tool kinematics) is printed as the generated
-//! function with the same outputs computes it ([`fcm_codegen::print`]): the entries in terms
+//! function with the same outputs computes it ([`fcm_codegen::print_outputs`]): the entries in terms
 //! of intermediate quantities `tN` (and `s_N`, `c_N` for sines and cosines of other
 //! arguments than joint angles), each defined once in the group's `where` list, with the
 //! names the generated function gives them. Names are local to their group.
@@ -15,7 +15,7 @@
 
 use std::fmt::Write as _;
 
-use fcm_codegen::print::{print_outputs, Factor, Math, Term};
+use fcm_codegen::{print_outputs, Factor, Math, Term};
 use fcm_dynamics::Derivation;
 use fcm_symbolic::{format_poly, needs_parentheses};
 use fcm_symbolic::{Arena, Id, Node, Number, Poly, Simplifier};

@@ -50,8 +50,7 @@ fn a_12_joint_oblique_chain_derives_within_the_limit_and_is_right() {
     let model = parse_model(&oblique(n, ""), "oblique12.toml").unwrap();
     let d = fcm_dynamics::derive_model(&model, &DeriveOptions::default())
         .unwrap_or_else(|e| panic!("{}", fcm_model::render_error(&e)));
-    let code =
-        fcm_codegen::generate::generate(&d, &fcm_codegen::module_info(&model, "oblique12.toml"));
+    let code = fcm_codegen::generate(&d, &fcm_codegen::module_info(&model, "oblique12.toml"));
     syn::parse_file(&code.code).expect("the generated code parses");
     let reference = fcm_reference::RefModel::new(&model.chain);
     for seed in 1..=3 {

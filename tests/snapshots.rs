@@ -46,7 +46,7 @@ fn derived_equations_and_generated_code() {
         );
         let text = fcm::equations::text(&d, &header);
         let info = fcm_codegen::module_info(&f.model, &label(&f.path));
-        let code = fcm_codegen::generate::generate(&d, &info).code;
+        let code = fcm_codegen::generate(&d, &info).code;
         // the printed equations grow like the generated code (issue 11: within a small
         // factor; they are 4 to 6 times smaller)
         assert!(

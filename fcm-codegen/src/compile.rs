@@ -22,6 +22,9 @@ pub enum Error {
         /// The cause.
         source: io::Error,
     },
+    /// No model file was given ([`Config::model`]).
+    #[error("no model file: call `Config::model` with the path of the robot's model file")]
+    NoModel,
     /// No output directory was given and `OUT_DIR` is not set.
     #[error("no output directory: call `out_dir` or run from a build script (OUT_DIR)")]
     NoOutDir,
@@ -51,7 +54,7 @@ pub struct Compiled {
 /// ```no_run
 /// // build.rs
 /// fn main() {
-///     println!("cargo:rerun-if-changed=../models/fcm.toml");
+///     // prints cargo:rerun-if-changed for the model file itself
 ///     if let Err(e) = fcm_codegen::Config::new().model("../models/fcm.toml").compile() {
 ///         eprintln!("{e}");
 ///         std::process::exit(1);
@@ -61,7 +64,7 @@ pub struct Compiled {
 /// ```
 #[derive(Clone, Debug)]
 pub struct Config {
-    model: PathBuf,
+    model: Option<PathBuf>,
     out_dir: Option<PathBuf>,
     file_name: String,
     options: DeriveOptions,
@@ -75,10 +78,10 @@ impl Default for Config {
 }
 
 impl Config {
-    /// Defaults: model `models/fcm.toml`, output `$OUT_DIR/fcm_model.rs`.
+    /// No model yet ([`Config::model`] is required), output `$OUT_DIR/fcm_model.rs`.
     pub fn new() -> Config {
         Config {
-            model: PathBuf::from("models/fcm.toml"),
+            model: None,
             out_dir: None,
             file_name: "fcm_model.rs".to_string(),
             options: DeriveOptions::default(),
@@ -92,9 +95,10 @@ impl Config {
         self
     }
 
-    /// The model file.
+    /// The model file (required). A relative path is relative to the working directory:
+    /// in a build script, the package's root.
     pub fn model(mut self, path: impl AsRef<Path>) -> Config {
-        self.model = path.as_ref().to_path_buf();
+        self.model = Some(path.as_ref().to_path_buf());
         self
     }
 
@@ -125,9 +129,9 @@ impl Config {
 
     /// Loads, derives and emits, in memory.
     pub fn generate(&self) -> Result<(Model, GeneratedCode), Error> {
-        let model = load_model(&self.model)?;
-        let label = self
-            .model
+        let path = self.model.as_ref().ok_or(Error::NoModel)?;
+        let model = load_model(path)?;
+        let label = path
             .file_name()
             .map_or_else(|| "model".to_string(), |n| n.to_string_lossy().into_owned());
         let code = generate_model_with(&model, &label, &self.options)?;
@@ -149,7 +153,9 @@ impl Config {
                 .ok_or(Error::NoOutDir)?,
         };
         if in_build_script {
-            println!("cargo:rerun-if-changed={}", self.model.display());
+            if let Some(model) = &self.model {
+                println!("cargo:rerun-if-changed={}", model.display());
+            }
         }
         let (model, code) = self.generate()?;
         if in_build_script && self.cargo_warnings {
@@ -221,5 +227,19 @@ pub fn render_compile_error(e: &Error) -> String {
                 fcm_model::diagnostic::MAX_MESSAGE_LEN
             )
         ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_config_without_a_model_is_an_error_and_writes_nothing() {
+        let dir = std::env::temp_dir().join(format!("fcm-no-model-{}", std::process::id()));
+        let e = Config::new().out_dir(&dir).compile().unwrap_err();
+        assert!(matches!(e, Error::NoModel), "{e}");
+        assert!(e.to_string().contains("Config::model"), "{e}");
+        assert!(!dir.join("fcm_model.rs").exists());
     }
 }

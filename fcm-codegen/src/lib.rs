@@ -5,7 +5,7 @@
 //! ```no_run
 //! // build.rs
 //! fn main() {
-//!     println!("cargo:rerun-if-changed=../models/fcm.toml");
+//!     // prints cargo:rerun-if-changed for the model file itself
 //!     match fcm_codegen::Config::new().model("../models/fcm.toml").compile() {
 //!         Ok(_) => {}
 //!         Err(e) => {
@@ -18,9 +18,10 @@
 //! and the crate: `pub mod model { use crate::Real; include!(concat!(env!("OUT_DIR"), "/fcm_model.rs")); }`.
 //!
 //! The pipeline is `fcm_model` (TOML with units -> [`fcm_model::Chain`]) ->
-//! `fcm_dynamics` (equations) -> [`lower`] (common subexpressions) -> [`emit`]
-//! (straight-line Rust) -> [`generate`] (module, header, formatting). [`mod@print`] writes the
-//! same programs as equations a person reviews (`fcm derive`), with the same names.
+//! `fcm_dynamics` (equations) -> `lower` (common subexpressions) -> `emit`
+//! (straight-line Rust) -> [`generate()`] (module, header, formatting). [`print_outputs`]
+//! writes the same programs as equations a person reviews (`fcm derive`), with the same
+//! names.
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
 // The crate docs show a whole `build.rs`, whose `main` is the point.
@@ -28,10 +29,10 @@
 
 mod api;
 mod compile;
-pub mod emit;
-pub mod generate;
-pub mod lower;
-pub mod print;
+mod emit;
+mod generate;
+mod lower;
+mod print;
 
 pub use fcm_model::{render_error, render_warning};
 
@@ -40,3 +41,6 @@ pub use compile::{
     generate_model, generate_model_with, module_info, render_compile_error, write_if_changed,
     Compiled, Config, Error,
 };
+pub use emit::{Arg, Function, OpCounts, Shape};
+pub use generate::{functions, generate, GeneratedCode, ModuleInfo};
+pub use print::{print_outputs, Factor, Math, Printed, Term};

@@ -18,7 +18,7 @@
 //! let u = a.add(s, x);
 //! let v = a.mul(u, u);
 //! let w = a.add(v, u);
-//! let p = fcm_codegen::print::print_outputs(&a, &[v, w]);
+//! let p = fcm_codegen::print_outputs(&a, &[v, w]);
 //! assert_eq!(p.definitions[0].0, "t0");
 //! assert_eq!(p.definitions[0].1.to_string(), "x + s1");
 //! assert_eq!(p.outputs[1].to_string(), "t0 + t1");

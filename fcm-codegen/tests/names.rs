@@ -4,7 +4,7 @@
 
 use std::collections::BTreeSet;
 
-use fcm_codegen::generate::{functions, generate};
+use fcm_codegen::{functions, generate};
 use fcm_dynamics::{derive, DeriveOptions};
 use fcm_model::{is_valid_name, parse_model};
 use proptest::prelude::*;

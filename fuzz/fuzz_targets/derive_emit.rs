@@ -126,7 +126,7 @@ fuzz_target!(|input: Input| {
     let Ok(d) = try_derive(chain, &DeriveOptions::default()) else {
         return;
     };
-    let code = fcm_codegen::generate::generate(
+    let code = fcm_codegen::generate(
         &d,
         &fcm_codegen::module_info(&model, "fuzz.toml"),
     );
