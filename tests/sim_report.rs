@@ -5,6 +5,7 @@ use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
 use fcm_sim::plot::write_figures;
+use fcm_sim::scenario::ControllerKind;
 use fcm_sim::summary::{joint_stats, ratios, summary_markdown};
 use fcm_sim::trace::Trace;
 
@@ -25,7 +26,7 @@ fn synthetic(
     let n = RATE * SECONDS + 1;
     let mut trace = Trace {
         experiment: experiment.into(),
-        controller: controller.into(),
+        controller: ControllerKind::parse(controller).expect("a controller name"),
         disturbance: disturbance.into(),
         joint_names: vec!["yaw".into(), "pitch".into()],
         ..Trace::default()
@@ -43,7 +44,7 @@ fn synthetic(
         trace.qd.push(vec![0.0, 0.0]);
         trace.tau.push(vec![peak[0] * c, peak[1] * c]);
         trace.tau_ext.push(vec![0.0, 0.0]);
-        if controller.starts_with("smc") {
+        if trace.controller.is_smc() {
             trace.s.push(vec![0.0, 0.0]);
         }
     }

@@ -23,6 +23,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
 
+use super::scenario::ControllerKind;
 use super::summary::{is_smc, joint_count, joint_name, pd_counterpart};
 use super::trace::Trace;
 
@@ -96,7 +97,7 @@ fn figures(traces: &[Trace]) -> Vec<Figure> {
         out.push(angles_figure(trace));
         out.push(torques_errors_figure(trace));
     }
-    for pd in traces.iter().filter(|t| t.controller == "pd") {
+    for pd in traces.iter().filter(|t| t.controller == ControllerKind::Pd) {
         let smcs: Vec<&Trace> = traces
             .iter()
             .filter(|t| is_smc(t))
@@ -111,22 +112,21 @@ fn figures(traces: &[Trace]) -> Vec<Figure> {
 
 /// The paper's figure numbers (angles, torques and errors) for an experiment.
 fn paper_figures(trace: &Trace) -> Option<(u32, u32)> {
-    match (trace.controller.as_str(), trace.disturbance != "none") {
-        ("pd", false) => Some((8, 9)),
-        ("pd", true) => Some((10, 11)),
-        ("smc", false) => Some((13, 14)),
-        ("smc", true) => Some((15, 16)),
-        _ => None,
+    match (trace.controller, trace.disturbance != "none") {
+        (ControllerKind::Pd, false) => Some((8, 9)),
+        (ControllerKind::Pd, true) => Some((10, 11)),
+        (ControllerKind::Smc, false) => Some((13, 14)),
+        (ControllerKind::Smc, true) => Some((15, 16)),
+        (ControllerKind::SmcRobust, _) => None,
     }
 }
 
 /// The controller as the paper's captions name it.
-fn controller_phrase(controller: &str) -> String {
+fn controller_phrase(controller: ControllerKind) -> &'static str {
     match controller {
-        "pd" => "PD control".into(),
-        "smc" => "SMC".into(),
-        "smc_robust" => "robust SMC".into(),
-        other => other.into(),
+        ControllerKind::Pd => "PD control",
+        ControllerKind::Smc => "SMC",
+        ControllerKind::SmcRobust => "robust SMC",
     }
 }
 
@@ -168,7 +168,7 @@ fn panel_title(trace: &Trace, j: usize, what: &str) -> String {
 fn angles_figure(trace: &Trace) -> Figure {
     let caption = format!(
         "Joint angles ({} {})",
-        controller_phrase(&trace.controller),
+        controller_phrase(trace.controller),
         disturbance_phrase(&trace.disturbance)
     );
     let n = joint_count(trace);
@@ -208,7 +208,7 @@ fn angles_figure(trace: &Trace) -> Figure {
 fn torques_errors_figure(trace: &Trace) -> Figure {
     let caption = format!(
         "Joint torques and position errors ({} {})",
-        controller_phrase(&trace.controller),
+        controller_phrase(trace.controller),
         disturbance_phrase(&trace.disturbance)
     );
     let n = joint_count(trace);
@@ -273,11 +273,7 @@ fn comparison_figure(pd: &Trace, smcs: &[&Trace]) -> Figure {
             }];
             for (i, smc) in smcs.iter().enumerate() {
                 series.push(Series {
-                    label: format!(
-                        "{} ({})",
-                        controller_phrase(&smc.controller),
-                        smc.experiment
-                    ),
+                    label: format!("{} ({})", controller_phrase(smc.controller), smc.experiment),
                     color: colors[i % colors.len()],
                     dashed: false,
                     points: decimate(&smc.t, |k| error_deg(smc, k, j)),
@@ -291,7 +287,8 @@ fn comparison_figure(pd: &Trace, smcs: &[&Trace]) -> Figure {
         })
         .collect();
     // Only the paper's own pairing is its Figure 17/18; robust variants are extra lines.
-    let paper_pair = smcs.iter().any(|t| t.controller == "smc") && pd.controller == "pd";
+    let paper_pair = smcs.iter().any(|t| t.controller == ControllerKind::Smc)
+        && pd.controller == ControllerKind::Pd;
     Figure {
         stem: format!("errors_pd_vs_smc{}", file_stem(&suffix)),
         title: figure_title(paper_pair.then_some(number), &caption, &names.join(", ")),

@@ -100,9 +100,10 @@ use super::simulate::{
 use super::trace::Trace;
 
 /// The controller of an experiment.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum ControllerKind {
     /// PD, paper Eq. 11.
+    #[default]
     Pd,
     /// Sliding mode, paper Eq. 12-16, compensating the known jet torque.
     Smc,
@@ -118,6 +119,11 @@ impl ControllerKind {
             ControllerKind::Smc => "smc",
             ControllerKind::SmcRobust => "smc_robust",
         }
+    }
+
+    /// Whether it is a sliding-mode controller.
+    pub fn is_smc(self) -> bool {
+        matches!(self, ControllerKind::Smc | ControllerKind::SmcRobust)
     }
 
     /// Parses a name of [`ControllerKind::name`].
@@ -243,7 +249,7 @@ impl Scenario {
         };
         Ok(Trace::from_run(
             &self.name,
-            self.controller.name(),
+            self.controller,
             &self.disturbance.name,
             &model::JOINT_NAMES,
             &run,

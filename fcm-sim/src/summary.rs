@@ -14,6 +14,7 @@
 
 use std::fmt::Write as _;
 
+use super::scenario::ControllerKind;
 use super::trace::Trace;
 
 /// The figures computed from one joint of one experiment.
@@ -232,12 +233,12 @@ pub const PAPER_SMC_JET: PaperResult = PaperResult {
 /// has no robust SMC) and whether it has a jet (any disturbance but `none`).
 pub fn paper_result(trace: &Trace) -> Option<&'static PaperResult> {
     let jet = trace.disturbance != "none";
-    match (trace.controller.as_str(), jet) {
-        ("pd", false) => Some(&PAPER_PD),
-        ("pd", true) => Some(&PAPER_PD_JET),
-        ("smc", false) => Some(&PAPER_SMC),
-        ("smc", true) => Some(&PAPER_SMC_JET),
-        _ => None,
+    match (trace.controller, jet) {
+        (ControllerKind::Pd, false) => Some(&PAPER_PD),
+        (ControllerKind::Pd, true) => Some(&PAPER_PD_JET),
+        (ControllerKind::Smc, false) => Some(&PAPER_SMC),
+        (ControllerKind::Smc, true) => Some(&PAPER_SMC_JET),
+        (ControllerKind::SmcRobust, _) => None,
     }
 }
 
@@ -255,16 +256,16 @@ const NOTES: [(&str, &str); 4] = [
 
 /// Whether `trace` runs a sliding-mode controller (`smc`, `smc_robust`, ...).
 pub fn is_smc(trace: &Trace) -> bool {
-    trace.controller.starts_with("smc")
+    trace.controller.is_smc()
 }
 
 /// The PD experiment an SMC experiment is compared with: `pd<suffix>` for `smc<suffix>`
 /// (and `smc_robust<suffix>`), else the first PD experiment with the same disturbance.
 pub fn pd_counterpart<'a>(smc: &Trace, traces: &'a [Trace]) -> Option<&'a Trace> {
-    let pd = |t: &&Trace| t.controller == "pd";
+    let pd = |t: &&Trace| t.controller == ControllerKind::Pd;
     let by_name = smc
         .experiment
-        .strip_prefix(smc.controller.as_str())
+        .strip_prefix(smc.controller.name())
         .map(|suffix| format!("pd{suffix}"))
         .and_then(|name| traces.iter().filter(pd).find(|t| t.experiment == name));
     by_name.or_else(|| {
@@ -445,7 +446,7 @@ pub fn summary_markdown(traces: &[Trace]) -> String {
             };
             rows.push(vec![
                 cell(&trace.experiment),
-                cell(&trace.controller),
+                cell(trace.controller.name()),
                 cell(&trace.disturbance),
                 cell(&joint_name(trace, j)),
                 format_value(stats.max_abs_error_deg),
@@ -490,7 +491,9 @@ pub fn summary_markdown(traces: &[Trace]) -> String {
             let smc = traces.iter().find(|t| t.experiment == r.smc);
             let pd = traces.iter().find(|t| t.experiment == r.pd);
             let papers = match (smc, pd) {
-                (Some(s), Some(p)) if s.controller == "smc" => paper_result(s).zip(paper_result(p)),
+                (Some(s), Some(p)) if s.controller == ControllerKind::Smc => {
+                    paper_result(s).zip(paper_result(p))
+                }
                 _ => None,
             };
             let (paper_error, paper_torque) = match papers {

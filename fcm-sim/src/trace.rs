@@ -1,12 +1,14 @@
 //! The time series of one simulated experiment.
 
+use super::scenario::ControllerKind;
+
 /// Samples of one experiment, one row per control period. Angles in rad, torques in N m.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Trace {
     /// Experiment name, e.g. `pd_jet`.
     pub experiment: String,
-    /// Controller (`pd`, `smc`, `smc_robust`).
-    pub controller: String,
+    /// Controller.
+    pub controller: ControllerKind,
     /// Disturbance model (`none`, `physical`, `paper`).
     pub disturbance: String,
     /// Joint names.
@@ -42,7 +44,7 @@ impl Trace {
     /// Converts the samples of a [`super::simulate::Run`] (all of them).
     pub fn from_run<const N: usize>(
         experiment: &str,
-        controller: &str,
+        controller: ControllerKind,
         disturbance: &str,
         joint_names: &[&str],
         run: &super::simulate::Run<N>,
@@ -50,7 +52,7 @@ impl Trace {
         let rows = |v: &[[f64; N]]| v.iter().map(|r| r.to_vec()).collect::<Vec<_>>();
         Trace {
             experiment: experiment.to_string(),
-            controller: controller.to_string(),
+            controller,
             disturbance: disturbance.to_string(),
             joint_names: joint_names.iter().map(|s| s.to_string()).collect(),
             t: run.t.clone(),
