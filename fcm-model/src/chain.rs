@@ -102,7 +102,7 @@ pub struct Link {
     pub inertia: [[Number; 3]; 3],
 }
 
-/// A point of interest on a link (the nozzle tip) and an axis through it (the jet).
+/// A point of interest on a link (e.g. a nozzle tip or a gripper's centre) and an axis through it (e.g. the direction of a jet or an approach axis).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Tool {
     /// Index of the link (0-based) the tool is fixed to.
@@ -126,7 +126,7 @@ pub struct Chain {
     pub links: Vec<Link>,
     /// Gravitational acceleration in the base frame, m/s^2 (e.g. `[0, 0, -9.81]`).
     pub gravity: [Number; 3],
-    /// The tool (nozzle tip) on one of the links.
+    /// The tool point on one of the links.
     pub tool: Tool,
 }
 

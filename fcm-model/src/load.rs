@@ -23,7 +23,7 @@
 //! "#;
 //! let err = parse_model(text, "x.toml").unwrap_err();
 //! assert_eq!((err.line, err.field.as_str()), (9, "joints[0].a"));
-//! assert!(err.to_string().starts_with("x.toml:9:5: error in `joints[0].a`: expected length"));
+//! assert!(err.to_string().starts_with("error: expected length (m), got mass (kg)\n  --> x.toml:9:5"));
 //! assert!(err.message.contains("expected length (m), got mass (kg)"));
 //! ```
 //!
@@ -253,84 +253,21 @@ pub struct ModelWarning {
     pub source_text: Option<String>,
 }
 
-#[allow(clippy::too_many_arguments)]
-fn write_diagnostic(
-    f: &mut fmt::Formatter<'_>,
-    severity: &str,
-    file: &str,
-    line: usize,
-    column: usize,
-    span: &Option<Range<usize>>,
-    field: &str,
-    message: &str,
-    source_text: &Option<String>,
-) -> fmt::Result {
-    if line == 0 {
-        write!(f, "{file}: {severity}")?;
-    } else {
-        write!(f, "{file}:{line}:{column}: {severity}")?;
-    }
-    // The first line is the reason; further lines (`help: ...`) follow the snippet.
-    let mut lines = message.lines();
-    let reason = lines.next().unwrap_or("");
-    if field.is_empty() {
-        write!(f, ": {reason}")?;
-    } else {
-        write!(f, " in `{field}`: {reason}")?;
-    }
-    if let (Some(text), true) = (source_text, line > 0) {
-        let gutter = line.to_string();
-        let pad = " ".repeat(gutter.len());
-        let span_len = span.as_ref().map_or(1, |s| s.end.saturating_sub(s.start));
-        let s = crate::diagnostic::snippet(text, column, span_len);
-        write!(
-            f,
-            "\n{pad} |\n{gutter} | {}\n{pad} | {}{}",
-            s.text,
-            " ".repeat(s.caret_column),
-            s.carets
-        )?;
-    }
-    for note in lines {
-        write!(f, "\n{note}")?;
-    }
-    Ok(())
-}
-
 impl fmt::Display for ModelError {
-    /// `{file}:{line}:{column}: error in `{field}`: {message}`, then the source line and a
-    /// caret line under the offending key or value.
+    /// Rendered like a compiler diagnostic ([`crate::render_error`], without its final
+    /// newline): the reason, `--> file:line:column`, the offending line with a caret span
+    /// labelled with the field path, and the notes.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write_diagnostic(
-            f,
-            "error",
-            &self.file,
-            self.line,
-            self.column,
-            &self.span,
-            &self.field,
-            &self.message,
-            &self.source_text,
-        )
+        f.write_str(crate::diagnostic::render_error(self).trim_end())
     }
 }
 
 impl std::error::Error for ModelError {}
 
 impl fmt::Display for ModelWarning {
-    /// Like [`ModelError`]'s, with `warning` for `error`.
+    /// Like [`ModelError`]'s, with `warning` for `error` ([`crate::render_warning`]).
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write_diagnostic(
-            f,
-            "warning",
-            &self.file,
-            self.line,
-            self.column,
-            &self.span,
-            &self.field,
-            &self.message,
-            &self.source_text,
-        )
+        f.write_str(crate::diagnostic::render_warning(self).trim_end())
     }
 }
 

@@ -50,15 +50,19 @@ fn assert_error(err: &ModelError, line: usize, field: &str, message_part: &str) 
         "message {:?} lacks {message_part:?}",
         err.message
     );
+    // Display is the one rendering: reason, location, the line with carets labelled with
+    // the field
     let shown = err.to_string();
-    let field_part = if field.is_empty() {
-        String::new()
-    } else {
-        format!(" in `{field}`")
-    };
-    let head = format!("fcm.toml:{line}:{}: error{field_part}: ", err.column);
-    assert!(shown.starts_with(&head), "{shown}");
-    assert!(shown.contains('^'), "{shown}");
+    assert_eq!(shown, fcm_model::render_error(err).trim_end());
+    assert!(shown.starts_with("error: "), "{shown}");
+    let location = format!("--> fcm.toml:{line}:{}\n", err.column);
+    assert!(shown.contains(&location), "{shown}");
+    assert!(
+        shown.contains(&format!("^ {field}"))
+            || shown.contains(&format!("^... {field}"))
+            || field.is_empty(),
+        "{shown}"
+    );
 }
 
 #[test]
@@ -419,9 +423,9 @@ fn warnings() {
     let fields: Vec<&str> = m.warnings.iter().map(|w| w.field.as_str()).collect();
     assert_eq!(fields, ["links[1].mass", "links[1].com"]);
     assert_eq!(m.warnings[0].line, line_of(&text, "mass = \"0 kg\""));
-    assert!(m.warnings[1]
-        .to_string()
-        .contains("warning in `links[1].com`"));
+    let shown = m.warnings[1].to_string();
+    assert!(shown.starts_with("warning: "), "{shown}");
+    assert!(shown.contains("^ links[1].com"), "{shown}");
 }
 
 #[test]
