@@ -3,8 +3,9 @@
 //! [`scenario`] reads the experiments of `models/scenarios.toml` (PD and SMC, without and
 //! with the water jet, and a robust SMC), [`simulate`] runs each closed loop (controller
 //! sampled with zero-order hold, plant integrated by [`integrate`]'s RK4 or Dormand-Prince,
-//! external forces of [`force`] as the disturbance, e.g. the paper's water jet), and [`run`] writes one CSV per experiment
-//! ([`csv`]), the figures ([`plot`]) and the summary table ([`summary`]).
+//! external forces of [`force`] as the disturbance, e.g. the paper's water jet), and
+//! [`write_outputs`] writes one CSV per experiment ([`csv`]), the figures ([`plot`]) and
+//! the summary table ([`summary`]).
 //!
 //! ```no_run
 //! use fcm_sim::scenario::{load_scenarios, RawExperiment};
