@@ -64,7 +64,7 @@ pub use real::Real;
 #[macro_export]
 macro_rules! include_model {
     ($name:literal) => {
-        #[allow(clippy::all, clippy::pedantic, clippy::nursery, missing_docs)]
+        #[allow(clippy::all, clippy::pedantic, clippy::nursery, missing_docs, dead_code)]
         mod __fcm_generated {
             include!(concat!(env!("OUT_DIR"), "/", $name, ".rs"));
         }
