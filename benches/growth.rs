@@ -66,7 +66,6 @@ fn info(c: &Chain) -> ModuleInfo {
         joint_names: c.joints.iter().map(|j| j.name.clone()).collect(),
         joint_limits: c.joints.iter().map(|j| j.limits).collect(),
         kinds: vec![JointKind::Revolute; c.dof()],
-        constants: Vec::new(),
     }
 }
 

@@ -54,13 +54,13 @@ pub struct Compiled {
 /// ```no_run
 /// // build.rs
 /// fn main() {
-///     // prints cargo:rerun-if-changed for the model file itself
-///     if let Err(e) = fcm_codegen::Config::new().model("../models/fcm.toml").compile() {
-///         eprintln!("{e}");
+///     // prints cargo:rerun-if-changed for the model file itself, and its warnings
+///     if let Err(e) = fcm_codegen::Config::new().model("models/arm.toml").module("arm").compile() {
+///         eprint!("{}", fcm_codegen::render_compile_error(&e));
 ///         std::process::exit(1);
 ///     }
 /// }
-/// // lib.rs: include!(concat!(env!("OUT_DIR"), "/fcm_model.rs"));
+/// // lib.rs: pub mod arm { fcm_runtime::include_model!("arm"); }
 /// ```
 #[derive(Clone, Debug)]
 pub struct Config {
@@ -185,9 +185,6 @@ pub fn module_info(model: &Model, source: &str) -> ModuleInfo {
         joint_names: chain.joints.iter().map(|j| j.name.clone()).collect(),
         joint_limits: chain.joints.iter().map(|j| j.limits).collect(),
         kinds: chain.joints.iter().map(|j| j.kind).collect(),
-        // The robot has no further constants (an experiment's, like a water jet's force,
-        // belong to the experiment: fcm-sim's scenario files).
-        constants: Vec::new(),
     }
 }
 

@@ -22,8 +22,6 @@ pub struct ModuleInfo {
     pub joint_limits: Vec<[f64; 2]>,
     /// Revolute or prismatic, per joint.
     pub kinds: Vec<JointKind>,
-    /// Further `f64` constants `(NAME, doc, value)` (e.g. the jet's reaction force).
-    pub constants: Vec<(String, String, f64)>,
 }
 
 /// Generated Rust source and what it cost.
@@ -128,15 +126,6 @@ pub fn generate(d: &Derivation, info: &ModuleInfo) -> GeneratedCode {
         /// Revolute or prismatic, base to tip.
         pub const JOINT_KINDS: [fcm_runtime::JointKind; #n] = [#(#kinds),*];
     });
-    for (name, doc, value) in &info.constants {
-        let id = proc_macro2::Ident::new(name, proc_macro2::Span::call_site());
-        let lit = proc_macro2::Literal::f64_unsuffixed(*value);
-        let doc = format!(" {doc}");
-        items.push(quote! {
-            #[doc = #doc]
-            pub const #id: f64 = #lit;
-        });
-    }
     let mut counts = Vec::new();
     let mut methods = Vec::new();
     for f in functions(d) {
