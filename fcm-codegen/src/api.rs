@@ -110,7 +110,7 @@ pub fn dynamics_trait() -> String {
         " fn gravity_of<const N: usize, D: Dynamics<N>>(robot: &D, q: &[f64; N]) -> [f64; N] {",
         "     robot.gravity(q)",
         " }",
-        " let q = [0.1, 0.2];",
+        " let q = [0.1; model::DOF];",
         " assert_eq!(gravity_of(&model::Model, &q), model::gravity(&q));",
         " ```",
     ];

@@ -5,17 +5,14 @@
 //! ```no_run
 //! // build.rs
 //! fn main() {
-//!     // prints cargo:rerun-if-changed for the model file itself
-//!     match fcm_codegen::Config::new().model("../models/fcm.toml").compile() {
-//!         Ok(_) => {}
-//!         Err(e) => {
-//!             eprintln!("{e}");
-//!             std::process::exit(1);
-//!         }
+//!     // prints cargo:rerun-if-changed for the model file itself, and its warnings
+//!     if let Err(e) = fcm_codegen::Config::new().model("models/arm.toml").module("arm").compile() {
+//!         eprint!("{}", fcm_codegen::render_compile_error(&e));
+//!         std::process::exit(1);
 //!     }
 //! }
 //! ```
-//! and the crate: `pub mod model { use crate::Real; include!(concat!(env!("OUT_DIR"), "/fcm_model.rs")); }`.
+//! and the crate (depending on `fcm-runtime`): `pub mod arm { fcm_runtime::include_model!("arm"); }`.
 //!
 //! The pipeline is `fcm_model` (TOML with units -> [`fcm_model::Chain`]) ->
 //! `fcm_dynamics` (equations) -> `lower` (common subexpressions) -> `emit`

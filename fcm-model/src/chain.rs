@@ -1,7 +1,7 @@
 //! The description of a serial chain that the derivation consumes: plain data in SI units.
 //!
-//! Nothing here knows about files or units; `fcm-codegen`'s model loader builds a [`Chain`]
-//! from a TOML file, and tests build them directly.
+//! Nothing here knows about files or units; the model loader ([`crate::load_model`]) builds
+//! a [`Chain`] from a TOML file, and tests build them directly.
 
 use fcm_number::Number;
 

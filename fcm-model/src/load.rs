@@ -1402,8 +1402,8 @@ fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     ]
 }
 
-/// `M(q)` by summing `m Jv^T Jv + Jw^T R I R^T Jw` over the links: a small numeric composite
-/// rigid-body computation, independent of the symbolic derivation, for the singularity check.
+/// `M(q)` by summing `m Jv^T Jv + Jw^T R I R^T Jw` over the links: a small numeric
+/// computation, independent of the symbolic derivation, for the singularity check.
 fn numeric_mass_matrix(chain: &Chain, q: &[f64]) -> Vec<Vec<f64>> {
     let n = chain.dof();
     // frames[k] = pose of frame k (frame 0 = base)

@@ -19,8 +19,8 @@
 //! ```
 //! let f = fcm_paper::jet::reaction_force();
 //! assert!((f - 754.3).abs() < 0.05);
-//! let tau = fcm_paper::jet::paper(f).torque(0.0, &[0.3, 0.2]);
-//! assert!(tau[0] != 0.0 && tau[1] != 0.0);
+//! let tau = fcm_paper::jet::paper(f).torque(0.0, &[0.3; fcm_runtime::model::DOF]);
+//! assert!(tau.iter().any(|&t| t != 0.0));
 //! ```
 
 use fcm_runtime::model::DOF;

@@ -4,23 +4,23 @@
 
 use crate::{Dynamics, Real};
 
-/// A desired joint-space state.
+/// A desired joint-space state, base to tip (SI: rad or m per joint, and their rates).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Desired<R, const N: usize> {
-    /// Positions.
+    /// Positions: rad (revolute) or m (prismatic).
     pub q: [R; N],
-    /// Velocities.
+    /// Velocities: rad/s or m/s.
     pub qd: [R; N],
-    /// Accelerations.
+    /// Accelerations: rad/s^2 or m/s^2.
     pub qdd: [R; N],
 }
 
 /// PD gains per joint.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PdGains<R, const N: usize> {
-    /// Proportional gains, N m/rad.
+    /// Proportional gains: N m/rad (revolute) or N/m (prismatic).
     pub kp: [R; N],
-    /// Derivative gains, N m s/rad.
+    /// Derivative gains: N m s/rad (revolute) or N s/m (prismatic).
     pub kd: [R; N],
 }
 
@@ -61,7 +61,7 @@ pub struct SmcModel<R, const N: usize> {
 /// Output of [`smc`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SmcOutput<R, const N: usize> {
-    /// Joint torques.
+    /// Joint torques: N m (revolute) or forces, N (prismatic).
     pub tau: [R; N],
     /// The sliding variable `s = (qd - qd_des) + lambda (q - q_des)`.
     pub s: [R; N],
@@ -103,7 +103,7 @@ pub struct Smc<R, const N: usize> {
 }
 
 impl<R: Real, const N: usize> Smc<R, N> {
-    /// The law for `gains` (all positive, as the model loader checks) on a nominal model
+    /// The law for `gains` (all positive, as the scenario loader checks) on a nominal model
     /// scaled by `scale` ([`SmcModel::scale`]).
     #[must_use]
     pub fn new(gains: &SmcGains<R, N>, scale: R) -> Self {

@@ -46,8 +46,10 @@ pub fn solve_spd<R: Real, const N: usize>(m: &[[R; N]; N], b: &[R; N]) -> Option
     Some(x)
 }
 
-/// Joint accelerations under the joint torques `tau` (which include any external
-/// torques); `None` if `M(q)` is not positive definite (it is, for any valid model).
+/// Joint accelerations `M^-1 (tau - C qd - G)` (rad/s^2 or m/s^2) at positions `q` (rad or
+/// m) and velocities `qd` (rad/s or m/s), under the joint torques `tau` (N m, or N for a
+/// prismatic joint; including any external torques); `None` if `M(q)` is not positive
+/// definite (it is, for any valid model).
 #[must_use]
 pub fn forward_dynamics<R: Real, const N: usize>(
     model: &impl Dynamics<N>,

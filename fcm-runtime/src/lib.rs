@@ -9,13 +9,13 @@
 //! ```
 //! use fcm_runtime::model;
 //!
-//! let q = [0.1_f32, 0.2];
-//! let qd = [0.0_f32, 0.0];
+//! let q = [0.1_f32; model::DOF];
+//! let qd = [0.0_f32; model::DOF];
 //! let m = model::mass_matrix(&q);
 //! let g = model::gravity(&q);
-//! let tau = model::inverse_dynamics(&q, &qd, &[0.0, 0.0]);
+//! let tau = model::inverse_dynamics(&q, &qd, &[0.0; model::DOF]);
 //! assert_eq!(tau, g);
-//! assert!(m[0][0] > 0.0 && m[1][1] > 0.0);
+//! assert!((0..model::DOF).all(|i| m[i][i] > 0.0));
 //! ```
 //!
 //! # Your own robots
@@ -64,7 +64,13 @@ pub use real::Real;
 #[macro_export]
 macro_rules! include_model {
     ($name:literal) => {
-        #[allow(clippy::all, clippy::pedantic, clippy::nursery, missing_docs, dead_code)]
+        #[allow(
+            clippy::all,
+            clippy::pedantic,
+            clippy::nursery,
+            missing_docs,
+            dead_code
+        )]
         mod __fcm_generated {
             include!(concat!(env!("OUT_DIR"), "/", $name, ".rs"));
         }

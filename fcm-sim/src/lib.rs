@@ -15,6 +15,9 @@
 //! println!("{}: max |e1| = {} rad", trace.experiment, trace.max_abs_error(0));
 //! ```
 
+#![warn(missing_docs)]
+#![forbid(unsafe_code)]
+
 pub mod csv;
 pub mod force;
 pub mod integrate;
