@@ -19,6 +19,8 @@ fn main() {
         }
     }
     let manifest = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").unwrap_or_default());
+    // A relative FCM_MODEL is taken from the fcm checkout's root (this crate's parent), the
+    // same folder whatever package's build includes fcm-runtime (README, "Tests").
     let workspace = manifest.join("..");
     println!("cargo:rerun-if-env-changed=FCM_MODEL");
     let model = match std::env::var_os("FCM_MODEL") {

@@ -379,8 +379,12 @@ fn fold(
 }
 
 impl Derivation {
-    /// Evaluates expressions at a state: `q`, `qd`, `qdd`, force `f`; symbolic parameters
-    /// take their recorded values.
+    /// Evaluates expressions at a state: positions `q` (rad or m), rates `qd`, `qdd`, the tool
+    /// force `f` (N, base frame); symbolic parameters take their recorded values. Each slice
+    /// must have [`Derivation::dof`] elements. The per-link forces of `com_force_torque`
+    /// are not inputs here: an expression that uses them evaluates to NaN (use
+    /// [`Derivation::evaluate_with_link_forces`]), as does any missing entry, never a
+    /// silent zero.
     pub fn evaluate(
         &self,
         roots: &[Id],
@@ -389,24 +393,44 @@ impl Derivation {
         qdd: &[f64],
         f: &[f64; 3],
     ) -> Vec<f64> {
+        self.evaluate_with_link_forces(roots, q, qd, qdd, f, &[])
+    }
+
+    /// [`Derivation::evaluate`] with one force per link, `link_forces[k]` (N, base frame)
+    /// at link `k`'s centre of mass.
+    pub fn evaluate_with_link_forces(
+        &self,
+        roots: &[Id],
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        f: &[f64; 3],
+        link_forces: &[[f64; 3]],
+    ) -> Vec<f64> {
         let s = &self.symbols;
+        let at = |v: &[f64], i: usize| v.get(i).copied().unwrap_or(f64::NAN);
         let value = |v: Var| -> f64 {
             if let Some(i) = s.q.iter().position(|&w| w == v) {
-                return q.get(i).copied().unwrap_or(0.0);
+                return at(q, i);
             }
             if let Some(i) = s.qd.iter().position(|&w| w == v) {
-                return qd.get(i).copied().unwrap_or(0.0);
+                return at(qd, i);
             }
             if let Some(i) = s.qdd.iter().position(|&w| w == v) {
-                return qdd.get(i).copied().unwrap_or(0.0);
+                return at(qdd, i);
             }
             if let Some(i) = s.force.iter().position(|&w| w == v) {
                 return f[i];
             }
+            for (k, link) in s.link_forces.iter().enumerate() {
+                if let Some(i) = link.iter().position(|&w| w == v) {
+                    return link_forces.get(k).map_or(f64::NAN, |l| l[i]);
+                }
+            }
             s.parameters
                 .iter()
                 .find(|(w, _)| *w == v)
-                .map_or(0.0, |(_, x)| x.to_f64())
+                .map_or(f64::NAN, |(_, x)| x.to_f64())
         };
         self.arena.eval(roots, &value)
     }
