@@ -61,13 +61,7 @@ fn result_type(o: &Output, of: fn(Shape) -> TokenStream) -> TokenStream {
 }
 
 fn doc_lines(o: &Output) -> Vec<String> {
-    let mut doc = format!("{}\n", o.doc);
-    for i in o.inputs {
-        doc.push_str(&format!("\n- `{}`: {}", i.name(), i.doc()));
-    }
-    let units: Vec<&str> = o.result.iter().map(|p| p.units).collect();
-    doc.push_str(&format!("\n- returns: {}", units.join("; ")));
-    doc.lines().map(|l| format!(" {l}")).collect()
+    o.doc_markdown().lines().map(|l| format!(" {l}")).collect()
 }
 
 fn format(items: TokenStream) -> String {

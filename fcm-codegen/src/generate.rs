@@ -66,15 +66,9 @@ pub fn functions(d: &Derivation) -> Vec<Function> {
                 Ok([one]) => one,
                 Err(_) => Shape::Tuple(parts),
             };
-            let mut doc = format!("{}\n", o.doc);
-            for i in o.inputs {
-                let _ = write!(doc, "\n- `{}`: {}", i.name(), i.doc());
-            }
-            let units: Vec<&str> = o.result.iter().map(|p| p.units).collect();
-            let _ = write!(doc, "\n- returns: {}", units.join("; "));
             Function {
                 name: o.name.into(),
-                doc,
+                doc: o.doc_markdown(),
                 args,
                 shape,
                 outputs: (o.values)(d),

@@ -165,6 +165,18 @@ pub struct Output {
 }
 
 impl Output {
+    /// The documentation of the generated function (Markdown): [`Output::doc`], then one
+    /// line per argument and one for the result, with their units and layout.
+    pub fn doc_markdown(&self) -> String {
+        let mut doc = format!("{}\n", self.doc);
+        for i in self.inputs {
+            doc.push_str(&format!("\n- `{}`: {}", i.name(), i.doc()));
+        }
+        let units: Vec<&str> = self.result.iter().map(|p| p.units).collect();
+        doc.push_str(&format!("\n- returns: {}", units.join("; ")));
+        doc
+    }
+
     /// Number of scalars of the result for a chain of `dof` joints.
     pub fn len(&self, dof: usize) -> usize {
         self.result.iter().map(|p| p.shape.len(dof)).sum()

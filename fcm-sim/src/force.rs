@@ -105,15 +105,12 @@ impl ExternalForce {
     #[inline]
     pub fn torque(&self, t: f64, q: &[f64; DOF]) -> [f64; DOF] {
         let f = self.magnitude_at(t);
+        // sign is +-1, so sign * a is exact and f * (sign * a) equals (sign * f) * a
         let d = match self.direction {
             Direction::Fixed(d) => d,
-            Direction::ToolAxis(sign) => {
-                let a = model::tool_axis(q);
-                let s = sign * f;
-                return self.at_point(q, [s * a[0], s * a[1], s * a[2]]);
-            }
+            Direction::ToolAxis(sign) => model::tool_axis(q).map(|a| sign * a),
         };
-        self.at_point(q, [f * d[0], f * d[1], f * d[2]])
+        self.at_point(q, d.map(|d| f * d))
     }
 
     #[inline]

@@ -962,55 +962,51 @@ impl ModelCache {
 /// run-time derivation of it against the generated code at a few states, within 1e-12
 /// relative. `Some(what differs)` if so.
 fn differs_from_compiled_in(m: &fcm_model::Model) -> Option<String> {
-    {
-        let d = match fcm_dynamics::derive_model(m, &fcm_dynamics::DeriveOptions::default()) {
-            Ok(d) => d,
-            Err(e) => return Some(e.message.lines().next().unwrap_or("").to_string()),
-        };
-        let states: [[f64; DOF]; 3] = core::array::from_fn(|k| {
-            core::array::from_fn(|j| 0.37 * (k as f64 + 1.0) - 0.61 * j as f64)
-        });
-        for q in states {
-            let qd: [f64; DOF] = core::array::from_fn(|j| 0.5 - 0.3 * j as f64);
-            let zeros = [0.0; DOF];
-            let f = [0.0; 3];
-            let pairs: [(&str, Vec<f64>, Vec<f64>); 3] = [
-                (
-                    "M",
-                    d.mass_matrix
-                        .iter()
-                        .flat_map(|row| d.evaluate(row, &q, &qd, &zeros, &f))
-                        .collect(),
-                    model::mass_matrix(&q).iter().flatten().copied().collect(),
-                ),
-                (
-                    "C qd",
-                    d.evaluate(&d.coriolis_torque, &q, &qd, &zeros, &f),
-                    model::coriolis_torque(&q, &qd).to_vec(),
-                ),
-                (
-                    "G",
-                    d.evaluate(&d.gravity, &q, &qd, &zeros, &f),
-                    model::gravity(&q).to_vec(),
-                ),
-            ];
-            for (name, file, built) in pairs {
-                let scale = built
+    let d = match fcm_dynamics::derive_model(m, &fcm_dynamics::DeriveOptions::default()) {
+        Ok(d) => d,
+        Err(e) => return Some(e.message.lines().next().unwrap_or("").to_string()),
+    };
+    let states: [[f64; DOF]; 3] = core::array::from_fn(|k| {
+        core::array::from_fn(|j| 0.37 * (k as f64 + 1.0) - 0.61 * j as f64)
+    });
+    for q in states {
+        let qd: [f64; DOF] = core::array::from_fn(|j| 0.5 - 0.3 * j as f64);
+        let zeros = [0.0; DOF];
+        let f = [0.0; 3];
+        let pairs: [(&str, Vec<f64>, Vec<f64>); 3] = [
+            (
+                "M",
+                d.mass_matrix
                     .iter()
-                    .chain(&file)
-                    .fold(1.0f64, |a, x| a.max(x.abs()));
-                if let Some(k) =
-                    (0..file.len()).find(|&k| (file[k] - built[k]).abs() > 1e-12 * scale)
-                {
-                    return Some(format!(
-                        "{name} at q = {q:?}: {} from the file, {} compiled in",
-                        file[k], built[k]
-                    ));
-                }
+                    .flat_map(|row| d.evaluate(row, &q, &qd, &zeros, &f))
+                    .collect(),
+                model::mass_matrix(&q).iter().flatten().copied().collect(),
+            ),
+            (
+                "C qd",
+                d.evaluate(&d.coriolis_torque, &q, &qd, &zeros, &f),
+                model::coriolis_torque(&q, &qd).to_vec(),
+            ),
+            (
+                "G",
+                d.evaluate(&d.gravity, &q, &qd, &zeros, &f),
+                model::gravity(&q).to_vec(),
+            ),
+        ];
+        for (name, file, built) in pairs {
+            let scale = built
+                .iter()
+                .chain(&file)
+                .fold(1.0f64, |a, x| a.max(x.abs()));
+            if let Some(k) = (0..file.len()).find(|&k| (file[k] - built[k]).abs() > 1e-12 * scale) {
+                return Some(format!(
+                    "{name} at q = {q:?}: {} from the file, {} compiled in",
+                    file[k], built[k]
+                ));
             }
         }
-        None
     }
+    None
 }
 
 use fcm_model::format_short as g;
