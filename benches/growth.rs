@@ -28,6 +28,8 @@ fn chain(n: usize) -> Chain {
             d: num(&format!("0.0{}", 5 + i % 3)),
             theta: Angle::ZERO,
             limits: [-3.0, 3.0],
+            origin: fcm_model::Origin::IDENTITY,
+            axis: Joint::Z,
         })
         .collect();
     let links = (0..n)

@@ -199,6 +199,48 @@ impl Builder {
         }
     }
 
+    /// The constant origin of URDF-style joint `k` (1-based): its rotation as numbers, its
+    /// translation as the parameters `px_k, py_k, pz_k`.
+    pub(crate) fn origin(&mut self, k: usize, origin: &fcm_model::Origin) -> (M3, V3) {
+        let r = origin.rotation.map(|row| row.map(|x| self.ar.num(x)));
+        let p = ["px", "py", "pz"]
+            .iter()
+            .zip(origin.translation)
+            .map(|(n, x)| self.param(&format!("{n}{k}"), x));
+        let p: Vec<Id> = p.collect();
+        (r, [p[0], p[1], p[2]])
+    }
+
+    /// Rodrigues' rotation `c 1 + s [u]x + (1 - c) u u^T` about the unit axis `u` (numbers)
+    /// by the angle of cosine `c` and sine `s`, simplified: for a coordinate axis, the
+    /// plain elementary rotation.
+    pub(crate) fn axis_rotation(&mut self, u: &[Number; 3], c: Id, s: Id) -> M3 {
+        let one = self.ar.int(1);
+        let one_minus_c = self.ar.sub(one, c);
+        let ux = [
+            [Number::ZERO, u[2].neg(), u[1]],
+            [u[2], Number::ZERO, u[0].neg()],
+            [u[1].neg(), u[0], Number::ZERO],
+        ];
+        [0, 1, 2].map(|r| {
+            [0, 1, 2].map(|k| {
+                let mut t = Vec::with_capacity(3);
+                if r == k {
+                    t.push(c);
+                }
+                if !ux[r][k].is_zero() {
+                    t.push(self.ar.scale(s, ux[r][k]));
+                }
+                let uu = u[r].mul(u[k]);
+                if !uu.is_zero() {
+                    t.push(self.ar.scale(one_minus_c, uu));
+                }
+                let x = self.ar.sum(&t);
+                self.s(x)
+            })
+        })
+    }
+
     /// Replaces the angle symbols by their values and re-simplifies.
     pub(crate) fn fold_angles(&mut self, id: Id) -> Id {
         if self.angles.is_empty() || !self.fold {

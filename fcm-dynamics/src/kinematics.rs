@@ -2,7 +2,7 @@
 //! joint axes and origins, and per link its centre of mass and the geometric Jacobians of
 //! it (linear, by cross products) and of the link's angular velocity.
 
-use fcm_model::{Chain, Convention, JointKind};
+use fcm_model::{Chain, Convention, Joint, JointKind};
 use fcm_symbolic::{Arena, Id, Var};
 
 use crate::builder::{Builder, M3, V3};
@@ -23,69 +23,106 @@ pub(crate) fn link_frames(b: &mut Builder, chain: &Chain, q: &[Var]) -> LinkFram
     let n = chain.dof();
     let zero = b.ar.int(0);
     let one = b.ar.int(1);
-    let mut rot: M3 = [[one, zero, zero], [zero, one, zero], [zero, zero, one]];
-    let mut pos: V3 = [zero, zero, zero];
-    let mut axes: Vec<V3> = Vec::with_capacity(n);
-    let mut origins: Vec<V3> = Vec::with_capacity(n);
-    let mut frames: Vec<(M3, V3)> = Vec::with_capacity(n);
+    let mut walk = Walk {
+        rot: [[one, zero, zero], [zero, one, zero], [zero, zero, one]],
+        pos: [zero, zero, zero],
+        out: LinkFrames {
+            frames: Vec::with_capacity(n),
+            axes: Vec::with_capacity(n),
+            origins: Vec::with_capacity(n),
+        },
+    };
     for (i, joint) in chain.joints.iter().enumerate() {
-        let k = i + 1;
-        let (ca, sa) = b.angle(&format!("alpha{k}"), &joint.alpha);
-        let (ct, st, d) = b.joint_motion(joint, k, q[i]);
-        let a = b.param(&format!("a{k}"), joint.a);
-        let (local_r, local_p): (M3, V3) = match chain.convention {
-            Convention::Standard => {
-                let m = |ar: &mut Arena, x: Id, y: Id| ar.mul(x, y);
-                let st_ca = m(&mut b.ar, st, ca);
-                let st_sa = m(&mut b.ar, st, sa);
-                let ct_ca = m(&mut b.ar, ct, ca);
-                let ct_sa = m(&mut b.ar, ct, sa);
-                let n_st_ca = b.ar.neg(st_ca);
-                let n_ct_sa = b.ar.neg(ct_sa);
-                let act = m(&mut b.ar, a, ct);
-                let ast = m(&mut b.ar, a, st);
-                (
-                    [[ct, n_st_ca, st_sa], [st, ct_ca, n_ct_sa], [zero, sa, ca]],
-                    [act, ast, d],
-                )
-            }
-            Convention::Modified => {
-                let m = |ar: &mut Arena, x: Id, y: Id| ar.mul(x, y);
-                let n_st = b.ar.neg(st);
-                let ca_st = m(&mut b.ar, ca, st);
-                let ca_ct = m(&mut b.ar, ca, ct);
-                let sa_st = m(&mut b.ar, sa, st);
-                let sa_ct = m(&mut b.ar, sa, ct);
-                let n_sa = b.ar.neg(sa);
-                let sad = m(&mut b.ar, sa, d);
-                let n_sad = b.ar.neg(sad);
-                let cad = m(&mut b.ar, ca, d);
-                (
-                    [[ct, n_st, zero], [ca_st, ca_ct, n_sa], [sa_st, sa_ct, ca]],
-                    [a, n_sad, cad],
-                )
-            }
-        };
-        let local_r = local_r.map(|row| row.map(|x| b.s(x)));
-        let local_p = local_p.map(|x| b.s(x));
-        // joint i turns about z of link frame i-1 (standard) or of link frame i (modified)
-        if chain.convention == Convention::Standard {
-            axes.push([rot[0][2], rot[1][2], rot[2][2]]);
-            origins.push(pos);
+        match chain.convention {
+            Convention::Standard => dh_step(b, &mut walk, joint, i + 1, q[i], false),
+            Convention::Modified => dh_step(b, &mut walk, joint, i + 1, q[i], true),
+            Convention::Urdf => urdf_step(b, &mut walk, joint, i + 1, q[i]),
         }
-        let moved = b.mat_vec(&rot, local_p);
-        pos = b.add3(pos, moved);
-        rot = b.mat_mul(&rot, &local_r);
-        if chain.convention == Convention::Modified {
-            axes.push([rot[0][2], rot[1][2], rot[2][2]]);
-            origins.push(pos);
-        }
-        frames.push((rot, pos));
+        walk.out.frames.push((walk.rot, walk.pos));
     }
-    LinkFrames {
-        frames,
-        axes,
-        origins,
+    walk.out
+}
+
+/// The pose of the current link frame while walking the chain, and what was found so far.
+struct Walk {
+    rot: M3,
+    pos: V3,
+    out: LinkFrames,
+}
+
+/// One D-H row `k` (1-based): standard, or modified if `modified`.
+fn dh_step(b: &mut Builder, w: &mut Walk, joint: &Joint, k: usize, q: Var, modified: bool) {
+    let zero = b.ar.int(0);
+    let (ca, sa) = b.angle(&format!("alpha{k}"), &joint.alpha);
+    let (ct, st, d) = b.joint_motion(joint, k, q);
+    let a = b.param(&format!("a{k}"), joint.a);
+    let m = |ar: &mut Arena, x: Id, y: Id| ar.mul(x, y);
+    let (local_r, local_p): (M3, V3) = if modified {
+        let n_st = b.ar.neg(st);
+        let ca_st = m(&mut b.ar, ca, st);
+        let ca_ct = m(&mut b.ar, ca, ct);
+        let sa_st = m(&mut b.ar, sa, st);
+        let sa_ct = m(&mut b.ar, sa, ct);
+        let n_sa = b.ar.neg(sa);
+        let sad = m(&mut b.ar, sa, d);
+        let n_sad = b.ar.neg(sad);
+        let cad = m(&mut b.ar, ca, d);
+        (
+            [[ct, n_st, zero], [ca_st, ca_ct, n_sa], [sa_st, sa_ct, ca]],
+            [a, n_sad, cad],
+        )
+    } else {
+        let st_ca = m(&mut b.ar, st, ca);
+        let st_sa = m(&mut b.ar, st, sa);
+        let ct_ca = m(&mut b.ar, ct, ca);
+        let ct_sa = m(&mut b.ar, ct, sa);
+        let n_st_ca = b.ar.neg(st_ca);
+        let n_ct_sa = b.ar.neg(ct_sa);
+        let act = m(&mut b.ar, a, ct);
+        let ast = m(&mut b.ar, a, st);
+        (
+            [[ct, n_st_ca, st_sa], [st, ct_ca, n_ct_sa], [zero, sa, ca]],
+            [act, ast, d],
+        )
+    };
+    let local_r = local_r.map(|row| row.map(|x| b.s(x)));
+    let local_p = local_p.map(|x| b.s(x));
+    // joint k turns about z of link frame k-1 (standard) or of link frame k (modified)
+    if !modified {
+        w.out.axes.push([w.rot[0][2], w.rot[1][2], w.rot[2][2]]);
+        w.out.origins.push(w.pos);
+    }
+    let moved = b.mat_vec(&w.rot, local_p);
+    w.pos = b.add3(w.pos, moved);
+    w.rot = b.mat_mul(&w.rot, &local_r);
+    if modified {
+        w.out.axes.push([w.rot[0][2], w.rot[1][2], w.rot[2][2]]);
+        w.out.origins.push(w.pos);
+    }
+}
+
+/// One URDF-style joint `k` (1-based): its constant origin, then the motion about or along
+/// its axis `u` through the origin's point.
+fn urdf_step(b: &mut Builder, w: &mut Walk, joint: &Joint, k: usize, q: Var) {
+    let (ro, po) = b.origin(k, &joint.origin);
+    let moved = b.mat_vec(&w.rot, po);
+    w.pos = b.add3(w.pos, moved);
+    w.rot = b.mat_mul(&w.rot, &ro);
+    let u = joint.axis;
+    let u_ids = u.map(|x| b.ar.num(x));
+    let axis = b.mat_vec(&w.rot, u_ids);
+    w.out.axes.push(axis);
+    w.out.origins.push(w.pos);
+    let (ct, st, d) = b.joint_motion(joint, k, q);
+    match joint.kind {
+        JointKind::Revolute => {
+            let rm = b.axis_rotation(&u, ct, st);
+            w.rot = b.mat_mul(&w.rot, &rm);
+        }
+        JointKind::Prismatic => {
+            let slide = b.scale3(d, axis);
+            w.pos = b.add3(w.pos, slide);
+        }
     }
 }
 

@@ -4,7 +4,7 @@
 //! temporary (SYMORO's customised approach), so the equations grow with the chain instead
 //! of exploding.
 
-use fcm_model::{Chain, Convention, JointKind};
+use fcm_model::{Chain, Convention, JointKind, Origin};
 use fcm_symbolic::{Id, Number, Var};
 
 use crate::builder::{Builder, M3, V3};
@@ -19,10 +19,17 @@ pub(crate) struct JointFrameBody {
     inertia: M3,
 }
 
-/// Constant transform from joint frame `i-1` to the frame in which joint `i` turns:
-/// `Rx(alpha_c) Tx(a_c)`, then `Rz(theta) Tz(d)`.
+/// The transform of joint frame `i` in joint frame `i-1`: a rotation and the origin. The
+/// rotation is `C_i Rz(q_i)` with a constant `C_i` (D-H: `Rx(alpha) Rz(theta_0)`;
+/// URDF-style: the origin's rotation between the joints' axis alignments). Where `C_i` is
+/// exact (multiples of 90 degrees) the product is formed and simplified; otherwise the two
+/// factors are applied one after the other, each product frozen, so that a generic constant
+/// rotation costs one constant 3 x 3 product per propagated vector instead of doubling the
+/// terms of every entry downstream.
 pub(crate) struct JointFrames {
-    /// Rotation of joint frame `i` in joint frame `i-1`.
+    /// `C_i` where it is applied on its own.
+    constant: Vec<Option<M3>>,
+    /// The rotation: `C_i Rz(q_i)`, or `Rz(q_i)` alone where `constant[i]` is set.
     rot: Vec<M3>,
     /// Origin of joint frame `i` in joint frame `i-1`.
     pos: Vec<V3>,
@@ -32,42 +39,141 @@ pub(crate) struct JointFrames {
     kinds: Vec<JointKind>,
 }
 
-/// Joint frames, relative transforms and link data in them, from the D-H table.
+impl JointFrames {
+    /// `R_i v`.
+    fn rot_vec(&self, b: &mut Builder, i: usize, v: V3) -> V3 {
+        match &self.constant[i] {
+            None => b.mat_vec(&self.rot[i], v),
+            Some(c) => {
+                let w = b.mat_vec(&self.rot[i], v);
+                let w = b.freeze3(w);
+                b.mat_vec(c, w)
+            }
+        }
+    }
+
+    /// `R_i^T v`.
+    fn rot_t_vec(&self, b: &mut Builder, i: usize, v: V3) -> V3 {
+        match &self.constant[i] {
+            None => b.mat_t_vec(&self.rot[i], v),
+            Some(c) => {
+                let w = b.mat_t_vec(c, v);
+                let w = b.freeze3(w);
+                b.mat_t_vec(&self.rot[i], w)
+            }
+        }
+    }
+
+    /// `R_i J R_i^T` of a symmetric `J`.
+    fn rotate_inertia(&self, b: &mut Builder, i: usize, j: &M3) -> M3 {
+        let sandwich = |b: &mut Builder, r: &M3, j: &M3| {
+            let rj = b.mat_mul(r, j);
+            b.mat_mul(&rj, &Builder::transpose(r))
+        };
+        match &self.constant[i] {
+            None => sandwich(b, &self.rot[i], j),
+            Some(c) => {
+                let inner = sandwich(b, &self.rot[i], j);
+                let inner = inner.map(|row| row.map(|x| b.freeze(x)));
+                sandwich(b, c, &inner)
+            }
+        }
+    }
+}
+
+/// The rotation aligning `z` with the unit axis `u`: its columns are the joint frame's
+/// axes in the link frame, the third one `u`. Exact signed permutations for coordinate
+/// axes.
+fn align_z(u: &[Number; 3]) -> [[Number; 3]; 3] {
+    let zero = Number::ZERO;
+    let nonzero: Vec<usize> = (0..3).filter(|&i| !u[i].is_zero()).collect();
+    let (x, y) = if let [k] = nonzero[..] {
+        // u = s e_k: x' = e_(k+1), y' = u x x' = s e_(k+2)
+        let mut x = [zero; 3];
+        x[(k + 1) % 3] = Number::ONE;
+        let mut y = [zero; 3];
+        y[(k + 2) % 3] = if u[k].is_negative() {
+            Number::MINUS_ONE
+        } else {
+            Number::ONE
+        };
+        (x, y)
+    } else {
+        let uf = u.map(|x| x.to_f64());
+        let k = (0..3)
+            .min_by(|&a, &b| uf[a].abs().total_cmp(&uf[b].abs()))
+            .unwrap_or(0);
+        let mut e = [0.0; 3];
+        e[k] = 1.0;
+        let eu = uf[k];
+        let v: [f64; 3] = std::array::from_fn(|i| e[i] - eu * uf[i]);
+        let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let x: [f64; 3] = v.map(|c| c / norm);
+        let y = [
+            uf[1] * x[2] - uf[2] * x[1],
+            uf[2] * x[0] - uf[0] * x[2],
+            uf[0] * x[1] - uf[1] * x[0],
+        ];
+        let num = |c: f64| Number::float(c).unwrap_or(Number::ZERO);
+        (x.map(num), y.map(num))
+    };
+    [0, 1, 2].map(|r| [x[r], y[r], u[r]])
+}
+
+/// Joint frames, relative transforms and link data in them, from the D-H table or the
+/// URDF-style frames.
 pub(crate) fn joint_frames(b: &mut Builder, chain: &Chain, q: &[Var]) -> JointFrames {
     let n = chain.dof();
-    let zero = b.ar.int(0);
-    let one = b.ar.int(1);
     let mut out = JointFrames {
+        constant: Vec::with_capacity(n),
         rot: Vec::with_capacity(n),
         pos: Vec::with_capacity(n),
         bodies: Vec::with_capacity(n),
         kinds: Vec::with_capacity(n),
     };
+    let mut prev_align = Origin::IDENTITY.rotation;
     for (i, joint) in chain.joints.iter().enumerate() {
         let k = i + 1;
-        // the constant part: Rx(alpha_c) Tx(a_c)
-        let (a_c, ca, sa) = match chain.convention {
-            Convention::Modified => {
-                let (ca, sa) = b.angle(&format!("alpha{k}"), &joint.alpha);
-                (b.param(&format!("a{k}"), joint.a), ca, sa)
+        let qv = b.ar.var(q[i]);
+        let (constant, rot, pos) = match chain.convention {
+            Convention::Urdf => {
+                let align = align_z(&joint.axis);
+                let (c, t) = urdf_constant(b, k, joint, &prev_align, &align);
+                prev_align = align;
+                let zero = b.ar.int(0);
+                motion(b, joint.kind, qv, c, t, zero)
             }
-            Convention::Standard if i == 0 => (zero, one, zero),
-            Convention::Standard => {
-                let prev = &chain.joints[i - 1];
-                let (ca, sa) = b.angle(&format!("alpha{i}"), &prev.alpha);
-                (b.param(&format!("a{i}"), prev.a), ca, sa)
+            Convention::Standard | Convention::Modified => {
+                let (c, t) = dh_constant(b, chain, i);
+                let d0 = joint.d;
+                if is_exact(b, &c) {
+                    // the product Rx(alpha) Rz(q + theta_0), simplified as a whole
+                    exact_dh(b, joint, k, q[i], c, t)
+                } else {
+                    let (c0, s0) = b.angle(&format!("theta{k}"), &joint.theta);
+                    let rz0 = rz(b, c0, s0);
+                    let c = b.mat_mul(&c, &rz0);
+                    let d0 = if joint.kind == JointKind::Prismatic {
+                        b.param(&format!("d{k}"), d0)
+                    } else {
+                        // a revolute joint's d is part of the constant origin
+                        b.ar.int(0)
+                    };
+                    let (cst, rot, pos) = motion(b, joint.kind, qv, c, t, d0);
+                    if joint.kind == JointKind::Revolute {
+                        let d = b.param(&format!("d{k}"), joint.d);
+                        let dz = [0, 1, 2].map(|r| b.ar.mul(c[r][2], d));
+                        let pos = b.add3(pos, dz);
+                        (cst, rot, pos)
+                    } else {
+                        (cst, rot, pos)
+                    }
+                }
             }
         };
-        let (ct, st, d) = b.joint_motion(joint, k, q[i]);
-        let (ct, st, d) = (b.s(ct), b.s(st), b.s(d));
-        let rxa = b.rx(ca, sa);
-        let nst = b.ar.neg(st);
-        let rz = [[ct, nst, zero], [st, ct, zero], [zero, zero, one]];
-        out.rot.push(b.mat_mul(&rxa, &rz));
-        let sad = b.ar.mul(sa, d);
-        let nsad = b.ar.neg(sad);
-        let cad = b.ar.mul(ca, d);
-        out.pos.push([a_c, b.s(nsad), b.s(cad)]);
+        out.constant.push(constant);
+        out.rot.push(rot);
+        out.pos.push(pos);
         out.kinds.push(joint.kind);
 
         // link i's data, given in link frame i, moved into joint frame i
@@ -77,8 +183,17 @@ pub(crate) fn joint_frames(b: &mut Builder, chain: &Chain, q: &[Var]) -> JointFr
         let ic = b.inertia(k, link);
         let (r, ic) = match chain.convention {
             Convention::Modified => (r, ic),
+            Convention::Urdf => {
+                // link frame = joint frame * A^T: x_joint = A^T x_link
+                let at = prev_align.map(|row| row.map(|x| b.ar.num(x)));
+                let r = b.mat_t_vec(&at, r);
+                let tmp = b.mat_mul(&Builder::transpose(&at), &ic);
+                let ic = b.mat_mul(&tmp, &at);
+                (r, ic)
+            }
             Convention::Standard => {
                 // link frame i = joint frame i * Tx(a_i) Rx(alpha_i)
+                let zero = b.ar.int(0);
                 let (ca, sa) = b.angle(&format!("alpha{k}"), &joint.alpha);
                 let rl = b.rx(ca, sa);
                 let a = b.param(&format!("a{k}"), joint.a);
@@ -114,6 +229,113 @@ pub(crate) fn joint_frames(b: &mut Builder, chain: &Chain, q: &[Var]) -> JointFr
     out
 }
 
+/// `Rz` by the angle of cosine `c` and sine `s` (not simplified).
+fn rz(b: &mut Builder, c: Id, s: Id) -> M3 {
+    let zero = b.ar.int(0);
+    let one = b.ar.int(1);
+    let ns = b.ar.neg(s);
+    [[c, ns, zero], [s, c, zero], [zero, zero, one]]
+}
+
+/// Whether every entry of `m` is an exact number.
+fn is_exact(b: &Builder, m: &M3) -> bool {
+    m.iter()
+        .flatten()
+        .all(|&x| b.ar.as_num(x).is_some_and(|n| n.is_exact()))
+}
+
+/// The constant part of D-H row `i` (0-based) in joint frames, `Rx(alpha_c) Tx(a_c)`: the
+/// row's own twist and length (modified), or the previous row's (standard).
+fn dh_constant(b: &mut Builder, chain: &Chain, i: usize) -> (M3, V3) {
+    let zero = b.ar.int(0);
+    let one = b.ar.int(1);
+    let k = i + 1;
+    let joint = &chain.joints[i];
+    let (a_c, ca, sa) = match chain.convention {
+        Convention::Standard if i == 0 => (zero, one, zero),
+        Convention::Standard => {
+            let prev = &chain.joints[i - 1];
+            let (ca, sa) = b.angle(&format!("alpha{i}"), &prev.alpha);
+            (b.param(&format!("a{i}"), prev.a), ca, sa)
+        }
+        Convention::Modified | Convention::Urdf => {
+            let (ca, sa) = b.angle(&format!("alpha{k}"), &joint.alpha);
+            (b.param(&format!("a{k}"), joint.a), ca, sa)
+        }
+    };
+    let rx = b.rx(ca, sa);
+    let rx = rx.map(|row| row.map(|x| b.s(x)));
+    (rx, [a_c, zero, zero])
+}
+
+/// D-H row `k` (1-based) with an exact constant rotation `c = Rx(alpha)`: the rotation
+/// `Rx(alpha) Rz(q + theta_0)` formed as one product and the origin
+/// `Tx(a) + Rx(alpha) d z`.
+fn exact_dh(
+    b: &mut Builder,
+    joint: &fcm_model::Joint,
+    k: usize,
+    q: Var,
+    c: M3,
+    t: V3,
+) -> (Option<M3>, M3, V3) {
+    let (ct, st, d) = b.joint_motion(joint, k, q);
+    let (ct, st, d) = (b.s(ct), b.s(st), b.s(d));
+    let rz = rz(b, ct, st);
+    let rot = b.mat_mul(&c, &rz);
+    let (ca, sa) = (c[2][2], c[2][1]);
+    let sad = b.ar.mul(sa, d);
+    let nsad = b.ar.neg(sad);
+    let cad = b.ar.mul(ca, d);
+    (None, rot, [t[0], b.s(nsad), b.s(cad)])
+}
+
+/// The constant transform of URDF-style joint `k` between joint frames:
+/// `A_(k-1)^T O_k A_k`, with `A` the axis alignments ([`align_z`]).
+fn urdf_constant(
+    b: &mut Builder,
+    k: usize,
+    joint: &fcm_model::Joint,
+    prev_align: &[[Number; 3]; 3],
+    align: &[[Number; 3]; 3],
+) -> (M3, V3) {
+    let pt = [0, 1, 2].map(|r| [0, 1, 2].map(|c| prev_align[c][r]));
+    let rot = fcm_model::mat_mul(&fcm_model::mat_mul(&pt, &joint.origin.rotation), align);
+    let (_, p) = b.origin(k, &joint.origin);
+    let pt_ids = pt.map(|row| row.map(|x| b.ar.num(x)));
+    let t = b.mat_vec(&pt_ids, p);
+    (rot.map(|row| row.map(|x| b.ar.num(x))), t)
+}
+
+/// The joint frame's rotation and origin for a constant `c`, `t` and the motion `Rz(q)`
+/// (revolute) or `Tz(q + d0)` (prismatic): one simplified product where `c` is exact,
+/// otherwise `c` kept apart.
+fn motion(b: &mut Builder, kind: JointKind, q: Id, c: M3, t: V3, d0: Id) -> (Option<M3>, M3, V3) {
+    let zero = b.ar.int(0);
+    let one = b.ar.int(1);
+    let exact = is_exact(b, &c);
+    let identity = [[one, zero, zero], [zero, one, zero], [zero, zero, one]];
+    let (rz, pos) = match kind {
+        JointKind::Revolute => {
+            let (cq, sq) = (b.ar.cos(q), b.ar.sin(q));
+            (rz(b, cq, sq), t)
+        }
+        JointKind::Prismatic => {
+            let d = b.ar.add(q, d0);
+            let dz = [0, 1, 2].map(|r| b.ar.mul(c[r][2], d));
+            (identity, b.add3(t, dz))
+        }
+    };
+    let pos = pos.map(|x| b.s(x));
+    if exact {
+        (None, b.mat_mul(&c, &rz), pos)
+    } else if kind == JointKind::Prismatic {
+        (None, c, pos)
+    } else {
+        (Some(c), rz, pos)
+    }
+}
+
 /// `M(q)` by the composite-rigid-body algorithm.
 pub(crate) fn crba(b: &mut Builder, jf: &JointFrames) -> Vec<Vec<Id>> {
     let n = jf.rot.len();
@@ -127,10 +349,9 @@ pub(crate) fn crba(b: &mut Builder, jf: &JointFrames) -> Vec<Vec<Id>> {
         .collect();
     for i in (1..n).rev() {
         let (mc, hc, jc) = comp[i];
-        let (r, p) = (jf.rot[i], jf.pos[i]);
-        let h1 = b.mat_vec(&r, hc);
-        let rj = b.mat_mul(&r, &jc);
-        let j1 = b.mat_mul(&rj, &Builder::transpose(&r));
+        let p = jf.pos[i];
+        let h1 = jf.rot_vec(b, i, hc);
+        let j1 = jf.rotate_inertia(b, i, &jc);
         let mp = b.scale3(mc, p);
         let pp = b.dot(p, p);
         let ph = b.dot(p, h1);
@@ -178,9 +399,9 @@ pub(crate) fn crba(b: &mut Builder, jf: &JointFrames) -> Vec<Vec<Id>> {
         };
         m[i][i] = joint_component(jf.kinds[i], f, nm);
         for j in (0..i).rev() {
-            let (r, p) = (jf.rot[j + 1], jf.pos[j + 1]);
-            let f1 = b.mat_vec(&r, f);
-            let n1 = b.mat_vec(&r, nm);
+            let p = jf.pos[j + 1];
+            let f1 = jf.rot_vec(b, j + 1, f);
+            let n1 = jf.rot_vec(b, j + 1, nm);
             let pf = b.cross(p, f1);
             let n2 = b.add3(n1, pf);
             f = b.freeze3(f1);
@@ -208,16 +429,16 @@ fn rnea(b: &mut Builder, jf: &JointFrames, gravity: V3, qd: &[Id], qdd: &[Id]) -
     let mut a: V3 = gravity.map(|g| b.ar.neg(g));
     let mut forces: Vec<(V3, V3)> = Vec::with_capacity(n);
     for i in 0..n {
-        let (r, p) = (jf.rot[i], jf.pos[i]);
+        let p = jf.pos[i];
         // acceleration of the new origin, in the parent frame, then rotated
         let wp = b.cross(w, p);
         let wwp = b.cross(w, wp);
         let wdp = b.cross(wd, p);
         let acc = b.add3(a, wdp);
         let acc = b.add3(acc, wwp);
-        let mut ai = b.mat_t_vec(&r, acc);
-        let wi0 = b.mat_t_vec(&r, w);
-        let wdi0 = b.mat_t_vec(&r, wd);
+        let mut ai = jf.rot_t_vec(b, i, acc);
+        let wi0 = jf.rot_t_vec(b, i, w);
+        let wdi0 = jf.rot_t_vec(b, i, wd);
         let (wi, wdi) = match jf.kinds[i] {
             JointKind::Revolute => {
                 let z = [zero, zero, qd[i]];
@@ -261,9 +482,9 @@ fn rnea(b: &mut Builder, jf: &JointFrames, gravity: V3, qd: &[Id], qdd: &[Id]) -
     for i in (0..n).rev() {
         let (fi, ni) = forces[i];
         let (f, nm) = if i + 1 < n {
-            let (r, p) = (jf.rot[i + 1], jf.pos[i + 1]);
-            let rf = b.mat_vec(&r, f_child);
-            let rn = b.mat_vec(&r, n_child);
+            let p = jf.pos[i + 1];
+            let rf = jf.rot_vec(b, i + 1, f_child);
+            let rn = jf.rot_vec(b, i + 1, n_child);
             let prf = b.cross(p, rf);
             let f = b.add3(fi, rf);
             let n1 = b.add3(ni, rn);

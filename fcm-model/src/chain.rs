@@ -15,6 +15,73 @@ pub enum Convention {
     /// row `i` of the table holds `a_{i-1}`, `alpha_{i-1}`, `d_i`, `theta_i`, joint `i` moves
     /// about or along `z_i`, and link `i` carries frame `i` on its joint axis.
     Modified,
+    /// URDF-style joint frames: link `i`'s frame is `T_{i-1} O_i Motion(axis_i, q_i)`, where
+    /// [`Joint::origin`] `O_i` is a constant transform from the parent link's frame and the
+    /// motion is a rotation about (revolute) or a translation along (prismatic) the unit
+    /// [`Joint::axis`] of the joint's own frame. The D-H fields of [`Joint`] are zero.
+    Urdf,
+}
+
+/// A constant rigid transform: a rotation and a translation (m), `x_parent = R x + p`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Origin {
+    /// The rotation, row-major.
+    pub rotation: [[Number; 3]; 3],
+    /// The translation in metres.
+    pub translation: [Number; 3],
+}
+
+impl Origin {
+    /// The identity.
+    pub const IDENTITY: Origin = Origin {
+        rotation: [
+            [Number::ONE, Number::ZERO, Number::ZERO],
+            [Number::ZERO, Number::ONE, Number::ZERO],
+            [Number::ZERO, Number::ZERO, Number::ONE],
+        ],
+        translation: [Number::ZERO; 3],
+    };
+
+    /// URDF's `<origin xyz rpy>`: `R = Rz(yaw) Ry(pitch) Rx(roll)` (fixed axes roll, pitch,
+    /// yaw), exact where the sines and cosines are ([`Angle::cos_sin`]).
+    pub fn from_xyz_rpy(xyz: [Number; 3], rpy: [Angle; 3]) -> Origin {
+        let [(cr, sr), (cp, sp), (cy, sy)] = rpy.map(|a| a.cos_sin());
+        let (z, o) = (Number::ZERO, Number::ONE);
+        let rx = [[o, z, z], [z, cr, sr.neg()], [z, sr, cr]];
+        let ry = [[cp, z, sp], [z, o, z], [sp.neg(), z, cp]];
+        let rz = [[cy, sy.neg(), z], [sy, cy, z], [z, z, o]];
+        Origin {
+            rotation: mat_mul(&mat_mul(&rz, &ry), &rx),
+            translation: xyz,
+        }
+    }
+
+    /// `self * other`: `other` expressed in the frame of which `self` is the origin.
+    pub fn then(&self, other: &Origin) -> Origin {
+        let moved = mat_vec(&self.rotation, &other.translation);
+        Origin {
+            rotation: mat_mul(&self.rotation, &other.rotation),
+            translation: [0, 1, 2].map(|i| self.translation[i].add(moved[i])),
+        }
+    }
+
+    /// `true` if every entry of the rotation is exact (e.g. a signed permutation for
+    /// multiples of 90 degrees given exactly).
+    pub fn is_exact_rotation(&self) -> bool {
+        self.rotation.iter().flatten().all(|x| x.is_exact())
+    }
+}
+
+/// `a b` of 3 x 3 matrices of numbers.
+pub fn mat_mul(a: &[[Number; 3]; 3], b: &[[Number; 3]; 3]) -> [[Number; 3]; 3] {
+    [0, 1, 2].map(|r| {
+        [0, 1, 2].map(|c| (0..3).fold(Number::ZERO, |acc, k| acc.add(a[r][k].mul(b[k][c]))))
+    })
+}
+
+/// `m v` of a 3 x 3 matrix and a 3-vector of numbers.
+pub fn mat_vec(m: &[[Number; 3]; 3], v: &[Number; 3]) -> [Number; 3] {
+    [0, 1, 2].map(|r| (0..3).fold(Number::ZERO, |acc, k| acc.add(m[r][k].mul(v[k]))))
 }
 
 /// Whether a joint rotates or slides.
@@ -69,7 +136,7 @@ impl Angle {
     }
 }
 
-/// One row of the D-H table.
+/// One joint: a row of the D-H table, or a URDF-style frame ([`Convention::Urdf`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Joint {
     /// A name for messages and generated docs (`"yaw"`, `"j1"`).
@@ -84,11 +151,24 @@ pub struct Joint {
     pub d: Number,
     /// Angle `theta`; for a revolute joint, the constant added to `q`.
     pub theta: Angle,
-    /// Joint limits `[min, max]` in rad (revolute) or m (prismatic).
+    /// Joint limits `[min, max]` in rad (revolute) or m (prismatic); infinite for a
+    /// continuous joint.
     pub limits: [f64; 2],
+    /// [`Convention::Urdf`]: the joint frame in the parent link's frame;
+    /// [`Origin::IDENTITY`] for D-H rows.
+    pub origin: Origin,
+    /// [`Convention::Urdf`]: the unit axis of motion in the joint frame; `z` (`[0, 0, 1]`)
+    /// for D-H rows.
+    pub axis: [Number; 3],
 }
 
-/// The inertial parameters of one link, in that link's own D-H frame.
+impl Joint {
+    /// The axis of a D-H row, `z`.
+    pub const Z: [Number; 3] = [Number::ZERO, Number::ZERO, Number::ONE];
+}
+
+/// The inertial parameters of one link, in that link's own frame (its D-H frame, or with
+/// [`Convention::Urdf`] the joint frame it moves with).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Link {
     /// A name for messages and generated docs.
@@ -100,6 +180,54 @@ pub struct Link {
     /// Inertia tensor about the centre of mass, axes parallel to the link frame, kg m^2;
     /// symmetric, `inertia[r][c]`.
     pub inertia: [[Number; 3]; 3],
+}
+
+impl Link {
+    /// The rigid union of this link and `other`, whose frame is `pose` in this link's frame
+    /// (a body attached by a fixed joint): masses add, the centre of mass is the weighted
+    /// mean, and the inertias move to the common centre of mass by the parallel-axis
+    /// theorem. Exact where the inputs are exact rationals.
+    pub fn absorb(&self, other: &Link, pose: &Origin) -> Link {
+        let r = &pose.rotation;
+        let c2 = {
+            let v = mat_vec(r, &other.com);
+            [0, 1, 2].map(|i| v[i].add(pose.translation[i]))
+        };
+        // R I2 R^T
+        let rt = [0, 1, 2].map(|i| [0, 1, 2].map(|j| r[j][i]));
+        let i2 = mat_mul(&mat_mul(r, &other.inertia), &rt);
+        let mass = self.mass.add(other.mass);
+        let com = match mass.recip() {
+            Some(inv) => [0, 1, 2].map(|i| {
+                self.mass
+                    .mul(self.com[i])
+                    .add(other.mass.mul(c2[i]))
+                    .mul(inv)
+            }),
+            None => self.com,
+        };
+        let shift = |m: Number, c: &[Number; 3]| -> [[Number; 3]; 3] {
+            // m (|d|^2 1 - d d^T), d = c - com
+            let d = [0, 1, 2].map(|i| c[i].add(com[i].neg()));
+            let dd = d.iter().fold(Number::ZERO, |acc, x| acc.add(x.mul(*x)));
+            [0, 1, 2].map(|a| {
+                [0, 1, 2].map(|b| {
+                    let diag = if a == b { dd } else { Number::ZERO };
+                    m.mul(diag.add(d[a].mul(d[b]).neg()))
+                })
+            })
+        };
+        let (s1, s2) = (shift(self.mass, &self.com), shift(other.mass, &c2));
+        let inertia = [0, 1, 2].map(|a| {
+            [0, 1, 2].map(|b| self.inertia[a][b].add(s1[a][b]).add(i2[a][b]).add(s2[a][b]))
+        });
+        Link {
+            name: self.name.clone(),
+            mass,
+            com,
+            inertia,
+        }
+    }
 }
 
 /// A point of interest on a link (e.g. a nozzle tip or a gripper's centre) and an axis through it (e.g. the direction of a jet or an approach axis).
@@ -138,11 +266,21 @@ impl Chain {
 
     /// Number of constant angles (twists and joint offsets) that are not multiples of 90
     /// degrees: each makes the derivation's expansions larger.
+    /// With [`Convention::Urdf`], each joint whose origin's rotation or axis is not exact
+    /// counts once.
     pub fn oblique_angles(&self) -> usize {
-        self.joints
-            .iter()
-            .flat_map(|j| [j.alpha, j.theta])
-            .filter(|a| !a.cos_sin().0.is_exact())
-            .count()
+        match self.convention {
+            Convention::Urdf => self
+                .joints
+                .iter()
+                .filter(|j| !j.origin.is_exact_rotation() || !j.axis.iter().all(|x| x.is_exact()))
+                .count(),
+            _ => self
+                .joints
+                .iter()
+                .flat_map(|j| [j.alpha, j.theta])
+                .filter(|a| !a.cos_sin().0.is_exact())
+                .count(),
+        }
     }
 }

@@ -1,5 +1,5 @@
-//! Numeric Denavit-Hartenberg kinematics in `f64`: the one numeric implementation of a
-//! joint's transform, used by the loader's checks and by the independent reference
+//! Numeric joint kinematics in `f64` (D-H rows and URDF-style frames): the one numeric
+//! implementation of a joint's transform, used by the loader's checks and by the independent reference
 //! (`fcm-reference`). The symbolic derivation (`fcm-dynamics`) builds its own transforms
 //! from symbols and shares nothing with this module.
 
@@ -34,6 +34,10 @@ pub struct DhJoint {
     pub cos_theta: f64,
     /// `sin theta` of the constant angle.
     pub sin_theta: f64,
+    /// [`Convention::Urdf`]: the joint frame in the parent link's frame.
+    pub origin: Transform,
+    /// [`Convention::Urdf`]: the unit axis of motion in the joint frame (`z` for D-H).
+    pub axis: [f64; 3],
 }
 
 impl DhJoint {
@@ -49,6 +53,15 @@ impl DhJoint {
             d: joint.d.to_f64(),
             cos_theta: ct.to_f64(),
             sin_theta: st.to_f64(),
+            origin: std::array::from_fn(|r| {
+                std::array::from_fn(|c| match (r, c) {
+                    (3, 3) => 1.0,
+                    (3, _) => 0.0,
+                    (_, 3) => joint.origin.translation[r].to_f64(),
+                    _ => joint.origin.rotation[r][c].to_f64(),
+                })
+            }),
+            axis: joint.axis.map(|x| x.to_f64()),
         }
     }
 
@@ -71,7 +84,8 @@ impl DhJoint {
 
     /// The transform of this joint's frame in the previous one at position `q`, as the
     /// literal product of the elementary transforms: `Rz(theta) Tz(d) Tx(a) Rx(alpha)`
-    /// (standard) or `Rx(alpha) Tx(a) Rz(theta) Tz(d)` (modified).
+    /// (standard) or `Rx(alpha) Tx(a) Rz(theta) Tz(d)` (modified), or `O Motion(axis, q)`
+    /// (URDF-style: Rodrigues' rotation about the axis, or a translation along it).
     pub fn transform(&self, convention: Convention, q: f64) -> Transform {
         let (ct, st, d) = self.variables(q);
         let rz = rot_z(ct, st);
@@ -80,7 +94,33 @@ impl DhJoint {
         match convention {
             Convention::Standard => mul(&mul(&mul(&rz, &tz), &tx), &rx),
             Convention::Modified => mul(&mul(&mul(&rx, &tx), &rz), &tz),
+            Convention::Urdf => mul(&self.origin, &self.motion(q)),
         }
+    }
+
+    /// URDF-style motion at `q`: Rodrigues' rotation `c 1 + s [u]x + (1 - c) u u^T` about
+    /// the unit axis `u`, or the translation `q u`.
+    fn motion(&self, q: f64) -> Transform {
+        let u = self.axis;
+        let mut m = IDENTITY;
+        match self.kind {
+            JointKind::Revolute => {
+                let (s, c) = q.sin_cos();
+                let ux = [[0.0, -u[2], u[1]], [u[2], 0.0, -u[0]], [-u[1], u[0], 0.0]];
+                for (r, row) in m.iter_mut().take(3).enumerate() {
+                    for (k, x) in row.iter_mut().take(3).enumerate() {
+                        let id = if r == k { c } else { 0.0 };
+                        *x = id + s * ux[r][k] + (1.0 - c) * u[r] * u[k];
+                    }
+                }
+            }
+            JointKind::Prismatic => {
+                for (r, row) in m.iter_mut().take(3).enumerate() {
+                    row[3] = q * u[r];
+                }
+            }
+        }
+        m
     }
 }
 
@@ -130,6 +170,8 @@ mod tests {
             d: Number::ZERO,
             theta: Angle::Degrees(Number::int(90)),
             limits: [-1.0, 1.0],
+            origin: crate::Origin::IDENTITY,
+            axis: Joint::Z,
         };
         let t = DhJoint::new(&joint).transform(Convention::Standard, 0.0);
         let want = [

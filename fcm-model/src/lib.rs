@@ -46,7 +46,7 @@ pub mod kinematics;
 mod load;
 pub mod units;
 
-pub use chain::{Angle, Chain, Convention, Joint, JointKind, Link, Tool};
+pub use chain::{mat_mul, mat_vec, Angle, Chain, Convention, Joint, JointKind, Link, Origin, Tool};
 pub use diagnostic::{render_error, render_warning};
 pub use fcm_number::{Number, Rational, SplitMix64};
 pub use load::{

@@ -1089,6 +1089,8 @@ impl Loader<'_> {
             d,
             theta,
             limits,
+            origin: crate::Origin::IDENTITY,
+            axis: Joint::Z,
         })
     }
 
@@ -1417,9 +1419,14 @@ fn numeric_mass_matrix(chain: &Chain, q: &[f64]) -> Vec<Vec<f64>> {
     }
     let axis_frame = |j: usize| match chain.convention {
         Convention::Standard => &frames[j],
-        Convention::Modified => &frames[j + 1],
+        Convention::Modified | Convention::Urdf => &frames[j + 1],
     };
-    let z = |f: &Transform| [f[0][2], f[1][2], f[2][2]];
+    // the joint axis in the axis frame: z, or the URDF-style axis (which its own rotation
+    // leaves in place)
+    let z = |f: &Transform, j: usize| {
+        let u = chain.joints[j].axis.map(|x| x.to_f64());
+        std::array::from_fn::<f64, 3, _>(|r| (0..3).map(|s| f[r][s] * u[s]).sum())
+    };
     let origin = |f: &Transform| [f[0][3], f[1][3], f[2][3]];
     let mut m = vec![vec![0.0; n]; n];
     for (k, link) in chain.links.iter().enumerate() {
@@ -1440,7 +1447,7 @@ fn numeric_mass_matrix(chain: &Chain, q: &[f64]) -> Vec<Vec<f64>> {
         let mut jw = vec![[0.0; 3]; k + 1];
         for j in 0..=k {
             let af = axis_frame(j);
-            let (zj, oj) = (z(af), origin(af));
+            let (zj, oj) = (z(af, j), origin(af));
             match chain.joints[j].kind {
                 JointKind::Revolute => {
                     jv[j] = cross(zj, [c[0] - oj[0], c[1] - oj[1], c[2] - oj[2]]);
@@ -1497,7 +1504,15 @@ fn vanishing_pivot(m: &[Vec<f64>]) -> Option<usize> {
 /// with the joint whose pivot vanishes.
 fn singular_mass_matrix(chain: &Chain) -> Option<(usize, Vec<f64>)> {
     let n = chain.dof();
-    let limits: Vec<[f64; 2]> = chain.joints.iter().map(|j| j.limits).collect();
+    // a continuous joint's infinite limits are sampled over one turn
+    let limits: Vec<[f64; 2]> = chain
+        .joints
+        .iter()
+        .map(|j| {
+            j.limits
+                .map(|x| x.clamp(-std::f64::consts::PI, std::f64::consts::PI))
+        })
+        .collect();
     let mut samples: Vec<Vec<f64>> = Vec::new();
     samples.push(limits.iter().map(|l| 0.5 * (l[0] + l[1])).collect());
     let corners = if n <= 6 { 1usize << n } else { 64 };

@@ -4,7 +4,7 @@
 //!
 //! Shares no code with the kinematics and spatial modules.
 
-use crate::model::RefModel;
+use crate::model::{RefJoint, RefModel};
 use fcm_model::{Convention, JointKind};
 use nalgebra::DMatrix;
 use std::ops::{Add, Mul, Neg, Sub};
@@ -160,34 +160,10 @@ fn frames<T: Scalar>(m: &RefModel, q: &[T]) -> Vec<(M3<T>, V3<T>)> {
         [zero; 3],
     )];
     for (j, &qi) in m.joints.iter().zip(q) {
-        let (ct, st, d) = match j.kind {
-            JointKind::Revolute => {
-                let (c, s) = (qi.cos(), qi.sin());
-                let (c0, s0) = (k::<T>(j.cos_theta), k::<T>(j.sin_theta));
-                (c * c0 - s * s0, s * c0 + c * s0, k::<T>(j.d))
-            }
-            JointKind::Prismatic => (k(j.cos_theta), k(j.sin_theta), qi + k(j.d)),
-        };
-        let (ca, sa, a) = (k::<T>(j.cos_alpha), k::<T>(j.sin_alpha), k::<T>(j.a));
-        let (rot, pos): (M3<T>, V3<T>) = match m.convention {
-            // Rz(theta) Tz(d) Tx(a) Rx(alpha)
-            Convention::Standard => (
-                [
-                    [ct, -(st * ca), st * sa],
-                    [st, ct * ca, -(ct * sa)],
-                    [zero, sa, ca],
-                ],
-                [a * ct, a * st, d],
-            ),
-            // Rx(alpha) Tx(a) Rz(theta) Tz(d)
-            Convention::Modified => (
-                [
-                    [ct, -st, zero],
-                    [ca * st, ca * ct, -sa],
-                    [sa * st, sa * ct, ca],
-                ],
-                [a, -(sa * d), ca * d],
-            ),
+        let (rot, pos): (M3<T>, V3<T>) = if m.convention == Convention::Urdf {
+            urdf_joint(j, qi)
+        } else {
+            dh_joint(m.convention, j, qi)
         };
         let (r_prev, o_prev) = *out.last().expect("base frame");
         out.push((
@@ -198,6 +174,71 @@ fn frames<T: Scalar>(m: &RefModel, q: &[T]) -> Vec<(M3<T>, V3<T>)> {
     out
 }
 
+/// A D-H row at `q`: its rotation and origin in the previous frame.
+fn dh_joint<T: Scalar>(convention: Convention, j: &RefJoint, q: T) -> (M3<T>, V3<T>) {
+    let zero = k::<T>(0.0);
+    let (ct, st, d) = match j.kind {
+        JointKind::Revolute => {
+            let (c, s) = (q.cos(), q.sin());
+            let (c0, s0) = (k::<T>(j.cos_theta), k::<T>(j.sin_theta));
+            (c * c0 - s * s0, s * c0 + c * s0, k::<T>(j.d))
+        }
+        JointKind::Prismatic => (k(j.cos_theta), k(j.sin_theta), q + k(j.d)),
+    };
+    let (ca, sa, a) = (k::<T>(j.cos_alpha), k::<T>(j.sin_alpha), k::<T>(j.a));
+    match convention {
+        // Rz(theta) Tz(d) Tx(a) Rx(alpha)
+        Convention::Standard => (
+            [
+                [ct, -(st * ca), st * sa],
+                [st, ct * ca, -(ct * sa)],
+                [zero, sa, ca],
+            ],
+            [a * ct, a * st, d],
+        ),
+        // Rx(alpha) Tx(a) Rz(theta) Tz(d)
+        Convention::Modified | Convention::Urdf => (
+            [
+                [ct, -st, zero],
+                [ca * st, ca * ct, -sa],
+                [sa * st, sa * ct, ca],
+            ],
+            [a, -(sa * d), ca * d],
+        ),
+    }
+}
+
+/// A URDF-style joint at `q`: its origin, then Rodrigues' rotation
+/// `c 1 + s [u]x + (1 - c) u u^T` about its axis `u`, or the translation `q u`.
+fn urdf_joint<T: Scalar>(j: &RefJoint, q: T) -> (M3<T>, V3<T>) {
+    let o: M3<T> = std::array::from_fn(|r| std::array::from_fn(|c| k(j.origin[r][c])));
+    let p: V3<T> = std::array::from_fn(|r| k(j.origin[r][3]));
+    let u: V3<T> = j.axis.map(k);
+    let zero = k::<T>(0.0);
+    match j.kind {
+        JointKind::Revolute => {
+            let (c, s) = (q.cos(), q.sin());
+            let one_c = k::<T>(1.0) - c;
+            let ux: M3<T> = [
+                [zero, -u[2], u[1]],
+                [u[2], zero, -u[0]],
+                [-u[1], u[0], zero],
+            ];
+            let motion: M3<T> = std::array::from_fn(|r| {
+                std::array::from_fn(|cc| {
+                    let id = if r == cc { c } else { zero };
+                    id + s * ux[r][cc] + one_c * u[r] * u[cc]
+                })
+            });
+            (mat_mul(&o, &motion), p)
+        }
+        JointKind::Prismatic => {
+            let slide = mat_vec(&o, &[q * u[0], q * u[1], q * u[2]]);
+            (o, add(&p, &slide))
+        }
+    }
+}
+
 /// `M(q)` from the link Jacobians, generic over the scalar; `mass[r][c]`.
 fn mass_matrix_generic<T: Scalar>(m: &RefModel, q: &[T]) -> Vec<Vec<T>> {
     let n = m.dof();
@@ -205,11 +246,15 @@ fn mass_matrix_generic<T: Scalar>(m: &RefModel, q: &[T]) -> Vec<Vec<T>> {
     // axis direction and a point on it, per joint
     let axes: Vec<(V3<T>, V3<T>)> = (0..n)
         .map(|i| {
-            let (r, o) = match m.convention {
-                Convention::Standard => f[i],
-                Convention::Modified => f[i + 1],
-            };
-            (column(&r, 2), o)
+            match m.convention {
+                Convention::Standard => (column(&f[i].0, 2), f[i].1),
+                Convention::Modified => (column(&f[i + 1].0, 2), f[i + 1].1),
+                // the axis u of the joint frame, which the joint's own rotation keeps
+                Convention::Urdf => {
+                    let u = m.joints[i].axis.map(k::<T>);
+                    (mat_vec(&f[i + 1].0, &u), f[i + 1].1)
+                }
+            }
         })
         .collect();
     let mut mass = vec![vec![k::<T>(0.0); n]; n];

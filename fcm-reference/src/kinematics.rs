@@ -53,6 +53,11 @@ pub(crate) fn joint_axes(
                 Convention::Standard => frames[i - 1],
                 // about z_i: the frame after it
                 Convention::Modified => frames[i],
+                // about the axis u of the frame after it, which its own rotation keeps
+                Convention::Urdf => {
+                    let u = Vector3::from(m.joints[i].axis);
+                    return (rotation(&frames[i]) * u, translation(&frames[i]));
+                }
             };
             (rotation(&t).column(2).into_owned(), translation(&t))
         })

@@ -38,6 +38,8 @@
 //!         d: zero,
 //!         theta: Angle::ZERO,
 //!         limits: [-3.0, 3.0],
+//!         origin: fcm_model::Origin::IDENTITY,
+//!         axis: Joint::Z,
 //!     }],
 //!     links: vec![Link {
 //!         name: "bob".into(),

@@ -71,6 +71,8 @@ fn joint_models(m: &RefModel, q: &[f64]) -> Vec<(Matrix6<f64>, Vector6<f64>)> {
                 // z_{i-1} through the origin of frame i-1, seen from frame i
                 Convention::Standard => (rt * Vector3::z(), -(rt * p)),
                 Convention::Modified => (Vector3::z(), Vector3::zeros()),
+                // the axis u through the origin of frame i
+                Convention::Urdf => (Vector3::from(j.axis), Vector3::zeros()),
             };
             let s = match j.kind {
                 JointKind::Revolute => motion(axis, point.cross(&axis)),

@@ -58,6 +58,8 @@ fn joint(kind: JointKind, a: &str, alpha: Angle, d: &str, theta: Angle) -> Joint
         d: num(d),
         theta,
         limits: [-3.0, 3.0],
+        origin: fcm_model::Origin::IDENTITY,
+        axis: Joint::Z,
     }
 }
 
