@@ -18,6 +18,54 @@ fn num(x: &str) -> Number {
 
 /// A synthetic `n`-joint revolute arm in modified D-H.
 fn chain(n: usize) -> Chain {
+    variant(n, Variant::RightAngles)
+}
+
+/// The synthetic arm's constant angles.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Variant {
+    /// Twists of 0 and +-90 degrees, no offsets: every constant rotation exact.
+    RightAngles,
+    /// The same with joint offsets `theta = 30 degrees`.
+    Offsets,
+    /// The same with every twist 30 degrees larger.
+    Twists,
+    /// URDF-style frames: the same origins with a generic `rpy` each and a z axis.
+    UrdfRpy,
+}
+
+/// [`chain`] with the constant angles of `v`.
+fn variant(n: usize, v: Variant) -> Chain {
+    let mut c = right_angles(n);
+    for (i, j) in c.joints.iter_mut().enumerate() {
+        match v {
+            Variant::RightAngles => {}
+            Variant::Offsets => j.theta = Angle::Degrees(Number::int(30)),
+            Variant::Twists => {
+                let Angle::Degrees(a) = j.alpha else { continue };
+                j.alpha = Angle::Degrees(a.add(Number::int(30)));
+            }
+            Variant::UrdfRpy => {
+                // Modified D-H's Rx(alpha) Tx(a) as an origin, then a generic rotation
+                let dh = fcm_model::Origin::from_xyz_rpy(
+                    [j.a, Number::ZERO, j.d],
+                    [j.alpha, Angle::ZERO, Angle::ZERO],
+                );
+                let rpy = [0.3, -0.2, 0.5].map(|x| Angle::Radians(x * (1 + i % 3) as f64));
+                let generic = fcm_model::Origin::from_xyz_rpy([Number::ZERO; 3], rpy);
+                j.origin = dh.then(&generic);
+                (j.a, j.alpha, j.d) = (Number::ZERO, Angle::ZERO, Number::ZERO);
+            }
+        }
+    }
+    if v == Variant::UrdfRpy {
+        c.convention = Convention::Urdf;
+    }
+    c
+}
+
+/// The arm with right angles only.
+fn right_angles(n: usize) -> Chain {
     let twists = [0, -90, 90, 90, -90, 90];
     let joints = (0..n)
         .map(|i| Joint {
@@ -113,8 +161,55 @@ fn mul(counts: &[(String, OpCounts)], f: &str) -> usize {
         .map_or(0, |(_, c)| c.mul)
 }
 
+/// Constant rotations: the recursive formulation's operation counts and derive + emit time
+/// for chains whose constant angles are generic, against the same chains with right angles.
+fn constant_rotations() {
+    println!();
+    println!(
+        "| joints | constant angles | derive + emit (s) | M mul | C mul | G mul | M+C+G mul | tau mul | M+C+G / right angles | tau / right angles |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    let sizes: Vec<usize> = match std::env::var("FCM_GROWTH_JOINTS") {
+        Ok(v) => v.split(',').filter_map(|x| x.parse().ok()).collect(),
+        Err(_) => vec![2, 4, 6, 8, 12],
+    };
+    for n in sizes {
+        let mut base = (0, 0);
+        for v in [
+            Variant::RightAngles,
+            Variant::Offsets,
+            Variant::Twists,
+            Variant::UrdfRpy,
+        ] {
+            let c = variant(n, v);
+            let (t, counts) = measure(&c, Method::Recursive, if n <= 8 { 3 } else { 1 });
+            let (mcg, tau) = (
+                mul(&counts, "mass_coriolis_gravity"),
+                mul(&counts, "inverse_dynamics"),
+            );
+            if v == Variant::RightAngles {
+                base = (mcg.max(1), tau.max(1));
+            }
+            let (m, c, g) = (
+                mul(&counts, "mass_matrix"),
+                mul(&counts, "coriolis_matrix"),
+                mul(&counts, "gravity"),
+            );
+            println!(
+                "| {n} | {v:?} | {t:.3} | {m} | {c} | {g} | {mcg} | {tau} | {:.2} | {:.2} |",
+                mcg as f64 / base.0 as f64,
+                tau as f64 / base.1 as f64
+            );
+        }
+    }
+}
+
 fn main() {
-    // `cargo bench` passes --bench; a filter argument selects nothing here.
+    // `cargo bench` passes --bench; the filter `constant_rotations` runs only that table.
+    if std::env::args().any(|a| a == "constant_rotations") {
+        constant_rotations();
+        return;
+    }
     let max_lagrangian = 6; // beyond, the expanded forms take minutes
     println!(
         "| joints | method | derive + emit (s) | M mul | C mul | G mul | M+C+G mul | tau mul |"
@@ -149,6 +244,7 @@ fn main() {
         }
     }
     printed_equations();
+    constant_rotations();
     if let Err(e) = plot(&series) {
         eprintln!("plot not written: {e}");
     }
