@@ -41,6 +41,7 @@
 
 mod chain;
 pub mod diagnostic;
+pub mod export;
 pub mod files;
 pub mod kinematics;
 mod load;
@@ -48,6 +49,7 @@ pub mod units;
 
 pub use chain::{mat_mul, mat_vec, Angle, Chain, Convention, Joint, JointKind, Link, Origin, Tool};
 pub use diagnostic::{render_error, render_warning};
+pub use export::to_urdf;
 pub use fcm_number::{Number, Rational, SplitMix64};
 pub use load::{
     is_valid_name, load_model, load_model_with, parse_model, parse_model_with, read_source,
