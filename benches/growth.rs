@@ -32,6 +32,8 @@ enum Variant {
     Twists,
     /// URDF-style frames: the same origins with a generic `rpy` each and a z axis.
     UrdfRpy,
+    /// URDF-style frames with oblique rotations of exact rational entries.
+    UrdfExact,
 }
 
 /// [`chain`] with the constant angles of `v`.
@@ -56,9 +58,26 @@ fn variant(n: usize, v: Variant) -> Chain {
                 j.origin = dh.then(&generic);
                 (j.a, j.alpha, j.d) = (Number::ZERO, Angle::ZERO, Number::ZERO);
             }
+            Variant::UrdfExact => {
+                let dh = fcm_model::Origin::from_xyz_rpy(
+                    [j.a, Number::ZERO, j.d],
+                    [j.alpha, Angle::ZERO, Angle::ZERO],
+                );
+                let (z, o) = (Number::ZERO, Number::ONE);
+                let (c, s) = (Number::ratio(3, 5), Number::ratio(4, 5));
+                let (c2, s2) = (Number::ratio(5, 13), Number::ratio(12, 13));
+                let rz = [[c, s.neg(), z], [s, c, z], [z, z, o]];
+                let ry = [[c2, z, s2], [z, o, z], [s2.neg(), z, c2]];
+                let generic = fcm_model::Origin {
+                    rotation: fcm_model::mat_mul(&rz, &ry),
+                    translation: [z; 3],
+                };
+                j.origin = dh.then(&generic);
+                (j.a, j.alpha, j.d) = (Number::ZERO, Angle::ZERO, Number::ZERO);
+            }
         }
     }
-    if v == Variant::UrdfRpy {
+    if matches!(v, Variant::UrdfRpy | Variant::UrdfExact) {
         c.convention = Convention::Urdf;
     }
     c
@@ -180,6 +199,7 @@ fn constant_rotations() {
             Variant::Offsets,
             Variant::Twists,
             Variant::UrdfRpy,
+            Variant::UrdfExact,
         ] {
             let c = variant(n, v);
             let (t, counts) = measure(&c, Method::Recursive, if n <= 8 { 3 } else { 1 });
