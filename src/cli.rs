@@ -1,11 +1,11 @@
-//! The command line: `fcm derive`, `fcm emit`, `fcm eval`.
+//! The command line: `fcm derive`, `fcm emit`, `fcm eval`, `fcm import`, `fcm export`.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use fcm_dynamics::{DeriveOptions, Parameters};
-use fcm_model::{load_model, Model};
+use fcm_model::{load_model_with, LoadOptions, Model};
 
 use crate::equations::{self, Format};
 use crate::evaluate::evaluate;
@@ -29,9 +29,9 @@ pub enum Command {
     Errata(crate::errata::ErrataArgs),
     /// Print the derived equations: M(q), C(q, qd), G(q), tau, tool kinematics.
     Derive {
-        /// The model file.
-        #[arg(long, default_value = "models/fcm.toml")]
-        model: PathBuf,
+        /// The model.
+        #[command(flatten)]
+        model: ModelArgs,
         /// Output format.
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
@@ -44,9 +44,9 @@ pub enum Command {
     },
     /// Print (or write) the generated Rust.
     Emit {
-        /// The model file.
-        #[arg(long, default_value = "models/fcm.toml")]
-        model: PathBuf,
+        /// The model.
+        #[command(flatten)]
+        model: ModelArgs,
         /// Write to this file (atomically, and only if it changed) instead of stdout.
         #[arg(short = 'o', long)]
         output: Option<PathBuf>,
@@ -59,9 +59,9 @@ pub enum Command {
     },
     /// Evaluate M, C, C qd, G, tau, the tool position and Jacobian at one state.
     Eval {
-        /// The model file (derived at run time: any model, not only the compiled-in one).
-        #[arg(long, default_value = "models/fcm.toml")]
-        model: PathBuf,
+        /// The model.
+        #[command(flatten)]
+        model: ModelArgs,
         /// Joint positions, comma-separated (rad or m).
         #[arg(
             long,
@@ -80,6 +80,62 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Read a URDF file and write an fcm model file (TOML with units) to edit further.
+    Import {
+        /// The URDF file.
+        urdf: PathBuf,
+        /// The link at the end of the serial chain (required for a tree).
+        #[arg(long, value_name = "LINK")]
+        tip: Option<String>,
+        /// The link the chain starts from (default: the root).
+        #[arg(long, value_name = "LINK")]
+        base: Option<String>,
+        /// Write to this file (atomically) instead of stdout; an existing file is replaced
+        /// only with `--force`.
+        #[arg(short = 'o', long)]
+        output: Option<PathBuf>,
+        /// Replace an existing output file.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Write a model in another format: URDF (for RViz, Pinocchio, MuJoCo) or an fcm model
+    /// file.
+    Export {
+        /// The model.
+        #[command(flatten)]
+        model: ModelArgs,
+        /// The format to write.
+        #[arg(long, value_enum)]
+        format: ExportFormat,
+        /// Write to this file (atomically) instead of stdout.
+        #[arg(short = 'o', long)]
+        output: Option<PathBuf>,
+    },
+}
+
+/// Where the model comes from: a model file (`.toml`) or a URDF file (`.urdf`), and for a
+/// URDF tree the serial chain to take from it.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ModelArgs {
+    /// The model: an fcm model file (TOML) or a URDF file (`.urdf`).
+    #[arg(long, default_value = "models/fcm.toml")]
+    pub model: PathBuf,
+    /// URDF: the link at the end of the serial chain (required for a tree; joints off the
+    /// chain are locked at zero and their bodies merged into the chain).
+    #[arg(long, value_name = "LINK")]
+    pub tip: Option<String>,
+    /// URDF: the link the chain starts from (default: the root).
+    #[arg(long, value_name = "LINK")]
+    pub base: Option<String>,
+}
+
+/// `fcm export --format`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ExportFormat {
+    /// URDF (XML), for RViz, Pinocchio, MuJoCo, Drake.
+    Urdf,
+    /// An fcm model file (TOML with units).
+    Toml,
 }
 
 /// `--method`: the derivation's formulation.
@@ -107,9 +163,15 @@ impl MethodArg {
 #[derive(Debug)]
 pub struct Failure(pub String);
 
-fn load(path: &Path) -> Result<Model, Failure> {
+fn load(args: &ModelArgs) -> Result<Model, Failure> {
     use fcm_model::{render_error, render_warning};
-    let model = load_model(path).map_err(|e| Failure(render_error(&e).trim_end().to_string()))?;
+    let options = LoadOptions {
+        tip: args.tip.clone(),
+        base: args.base.clone(),
+        ..LoadOptions::default()
+    };
+    let model = load_model_with(&args.model, &options)
+        .map_err(|e| Failure(render_error(&e).trim_end().to_string()))?;
     for w in &model.warnings {
         eprint!("{}", render_warning(w));
     }
@@ -160,7 +222,7 @@ pub fn run(cli: Cli) -> Result<String, Failure> {
                 ..DeriveOptions::default()
             };
             let d = derive_checked(&m, &options)?;
-            let name = file_label(&model);
+            let name = file_label(&model.model);
             let title = format!(
                 "fcm {}: equations of model \"{}\" ({name}), {} joints",
                 env!("CARGO_PKG_VERSION"),
@@ -202,7 +264,7 @@ pub fn run(cli: Cli) -> Result<String, Failure> {
                 method: method.method(),
                 ..DeriveOptions::default()
             };
-            let code = fcm_codegen::generate_model_with(&m, &file_label(&model), &options)
+            let code = fcm_codegen::generate_model_with(&m, &file_label(&model.model), &options)
                 .map_err(|e| {
                     Failure(fcm_codegen::render_compile_error(&e).trim_end().to_string())
                 })?;
@@ -259,7 +321,70 @@ pub fn run(cli: Cli) -> Result<String, Failure> {
                 Ok(e.to_text())
             }
         }
+        Command::Import {
+            urdf,
+            tip,
+            base,
+            output,
+            force,
+        } => {
+            let args = ModelArgs {
+                model: urdf.clone(),
+                tip,
+                base,
+            };
+            let m = load(&args)?;
+            let mut notes = vec![format!(
+                "imported by fcm {} from {} ({} moving joints{})",
+                env!("CARGO_PKG_VERSION"),
+                file_label(&urdf),
+                m.chain.dof(),
+                args.tip
+                    .as_ref()
+                    .map_or(String::new(), |t| format!(", tip link {t}"))
+            )];
+            notes.push(
+                "fixed joints and the bodies off the chain are merged into the moving bodies; \
+                 origins are the composed transforms"
+                    .to_string(),
+            );
+            notes.push("gravity is fcm's default for URDF files (URDF has none)".to_string());
+            let text = fcm_model::to_toml(&m.chain, &notes);
+            write_output(output.as_deref(), &text, force)
+        }
+        Command::Export {
+            model,
+            format,
+            output,
+        } => {
+            let m = load(&model)?;
+            let text = match format {
+                ExportFormat::Urdf => fcm_model::to_urdf(&m.chain),
+                ExportFormat::Toml => fcm_model::to_toml(
+                    &m.chain,
+                    &[format!("exported by fcm from {}", file_label(&model.model))],
+                ),
+            };
+            write_output(output.as_deref(), &text, true)
+        }
     }
+}
+
+/// Writes `text` to `path` atomically (refusing to replace an existing file unless
+/// `replace`), or returns it for stdout.
+fn write_output(path: Option<&Path>, text: &str, replace: bool) -> Result<String, Failure> {
+    let Some(path) = path else {
+        return Ok(text.to_string());
+    };
+    if !replace && path.exists() {
+        return Err(Failure(format!(
+            "error: {} exists; nothing was written\nhelp: pass --force to replace it",
+            path.display()
+        )));
+    }
+    fcm_codegen::write_if_changed(path, text.as_bytes()).map_err(|e| Failure(e.to_string()))?;
+    eprintln!("wrote {}", path.display());
+    Ok(String::new())
 }
 
 /// The operation-count table of `fcm emit --stats`.

@@ -101,11 +101,19 @@ pub fn generate(d: &Derivation, info: &ModuleInfo) -> GeneratedCode {
         /// Joint names, base to tip.
         pub const JOINT_NAMES: [&str; #n] = [#(#names),*];
     });
-    let limits = info.joint_limits.iter().map(|[lo, hi]| {
-        let (lo, hi) = (
-            proc_macro2::Literal::f64_unsuffixed(*lo),
-            proc_macro2::Literal::f64_unsuffixed(*hi),
-        );
+    // a continuous joint's limits are infinite
+    let limit = |x: f64| {
+        if x == f64::INFINITY {
+            quote!(f64::INFINITY)
+        } else if x == f64::NEG_INFINITY {
+            quote!(f64::NEG_INFINITY)
+        } else {
+            let l = proc_macro2::Literal::f64_unsuffixed(x);
+            quote!(#l)
+        }
+    };
+    let limits = info.joint_limits.iter().map(|&[lo, hi]| {
+        let (lo, hi) = (limit(lo), limit(hi));
         quote!([#lo, #hi])
     });
     items.push(quote! {

@@ -46,6 +46,7 @@ pub mod files;
 pub mod kinematics;
 mod load;
 pub mod units;
+mod write;
 
 pub use chain::{mat_mul, mat_vec, Angle, Chain, Convention, Joint, JointKind, Link, Origin, Tool};
 pub use diagnostic::{render_error, render_warning};
@@ -59,3 +60,4 @@ pub use load::{
     SINGULAR_PIVOT_TOLERANCE,
 };
 pub use units::{format_short, parse_quantity, Dimension, Quantity, UnitError};
+pub use write::to_toml;
