@@ -44,16 +44,23 @@ pub mod diagnostic;
 pub mod files;
 pub mod kinematics;
 mod load;
+mod lump;
 pub mod units;
+pub mod urdf;
 
 pub use chain::{mat_mul, mat_vec, Angle, Chain, Convention, Joint, JointKind, Link, Origin, Tool};
 pub use diagnostic::{render_error, render_warning};
 pub use fcm_number::{Number, Rational, SplitMix64};
 pub use load::{
     is_valid_name, load_model, load_model_with, parse_model, parse_model_with, read_source,
-    LoadOptions, Model, ModelError, ModelWarning, AXIS_TOLERANCE, COM_EXTENT_FACTOR,
+    JointDynamics, LoadOptions, Model, ModelError, ModelWarning, AXIS_TOLERANCE, COM_EXTENT_FACTOR,
     COM_EXTENT_MARGIN, COM_WARNING_DISTANCE, INERTIA_TOLERANCE, MAX_DERIVATION_WORK,
     MAX_FILE_BYTES, MAX_JOINTS, MAX_MAGNITUDE, MAX_NAME_LEN, MIN_MAGNITUDE,
     SINGULAR_PIVOT_TOLERANCE,
 };
+pub use lump::{
+    lump_fixed_joints, normalise_axis, rotate_inertia, snap_right_angle, Lumped, Segment,
+    RIGHT_ANGLE_TOLERANCE,
+};
 pub use units::{format_short, parse_quantity, Dimension, Quantity, UnitError};
+pub use urdf::parse_urdf;

@@ -68,7 +68,8 @@ use std::path::Path;
 
 use fcm_number::Number;
 
-use crate::chain::{Angle, Chain, Convention, Joint, JointKind, Link, Tool};
+use crate::chain::{Angle, Chain, Convention, Joint, JointKind, Link, Origin, Tool};
+use crate::lump::{lump_fixed_joints, normalise_axis, rotate_inertia, snap_right_angle, Segment};
 use toml::de::{DeTable, DeValue};
 use toml::Spanned;
 
@@ -136,14 +137,24 @@ pub const INERTIA_TOLERANCE: f64 = 1e-12;
 /// Tolerance on `|axis| = 1` for the tool axis.
 pub const AXIS_TOLERANCE: f64 = 1e-9;
 
-/// Options of [`parse_model_with`] and [`load_model_with`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Options of [`parse_model_with`], [`load_model_with`] and [`crate::parse_urdf`].
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub struct LoadOptions {
-    /// The longest chain accepted (default [`MAX_JOINTS`]); a file can raise or lower its own
-    /// limit with `max_joints = N` in `[model]`.
+    /// The longest chain accepted, in moving joints (default [`MAX_JOINTS`]); a TOML file
+    /// can raise or lower its own limit with `max_joints = N` in `[model]`.
     pub max_joints: usize,
     /// Sample `M(q)` over the joint ranges and warn where it is singular (default `true`).
     pub check_mass_matrix: bool,
+    /// Accept inertias whose moments violate the triangle inequalities (no rigid body has
+    /// them), with a warning, in every link: the caller's form of a TOML link's
+    /// `accept_infeasible_inertia = true`, and the only one for URDF files (default `false`).
+    pub accept_infeasible_inertia: bool,
+    /// URDF files: the link at the end of the chain to read from a tree (a single chain is
+    /// read whole without it). Ignored for TOML models.
+    pub tip: Option<String>,
+    /// URDF files: the link the chain starts from (default: the tree's root); it must be an
+    /// ancestor of the tip. Ignored for TOML models.
+    pub base: Option<String>,
 }
 
 impl Default for LoadOptions {
@@ -151,8 +162,21 @@ impl Default for LoadOptions {
         LoadOptions {
             max_joints: MAX_JOINTS,
             check_mass_matrix: true,
+            accept_infeasible_inertia: false,
+            tip: None,
+            base: None,
         }
     }
+}
+
+/// A joint's friction parameters (URDF's `<dynamics damping friction>`), kept for the
+/// drive-train model; not used by the derivation yet.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JointDynamics {
+    /// Viscous damping, N m s/rad (revolute) or N s/m (prismatic).
+    pub damping: f64,
+    /// Coulomb friction, N m (revolute) or N (prismatic).
+    pub friction: f64,
 }
 
 /// A loaded model file.
@@ -167,8 +191,11 @@ pub struct Model {
     /// The most simplifier work the derivation may take (`max_derivation_work` in
     /// `[model]`, default [`MAX_DERIVATION_WORK`]).
     pub max_derivation_work: u64,
+    /// `joint_dynamics[i]` belongs to `chain.joints[i]`: URDF's `<dynamics>`, zero for TOML
+    /// models. Kept for the drive-train model; not used by the derivation yet.
+    pub joint_dynamics: Vec<JointDynamics>,
     /// Where the chain is written (the `[model]` table), for errors found after loading.
-    site: Option<ModelError>,
+    pub(crate) site: Option<ModelError>,
 }
 
 impl Model {
@@ -276,14 +303,23 @@ pub fn load_model(path: &Path) -> std::result::Result<Model, ModelError> {
     load_model_with(path, &LoadOptions::default())
 }
 
-/// [`load_model`] with options.
+/// [`load_model`] with options. A file whose extension is `.urdf` (in any case) is read as
+/// a URDF ([`crate::parse_urdf`]); any other as a TOML model file.
 pub fn load_model_with(
     path: &Path,
     options: &LoadOptions,
 ) -> std::result::Result<Model, ModelError> {
     let name = path.display().to_string();
     let text = read_source(path, "model file", MAX_FILE_BYTES)?;
-    parse_model_with(&text, &name, options)
+    let is_urdf = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
+    if is_urdf {
+        crate::urdf::parse_urdf(&text, &name, options)
+    } else {
+        parse_model_with(&text, &name, options)
+    }
 }
 
 /// The largest model or scenario file read, in bytes (16 MiB: a 32-joint model takes
@@ -373,7 +409,7 @@ pub fn parse_model_with(
         src: text,
         file: source_name,
         warnings: Vec::new(),
-        options: *options,
+        options: options.clone(),
         max_work: MAX_DERIVATION_WORK,
         site: None,
     };
@@ -391,11 +427,13 @@ pub fn parse_model_with(
         path: String::new(),
     };
     let chain = loader.model(&root)?;
+    let joint_dynamics = vec![JointDynamics::default(); chain.dof()];
     Ok(Model {
         chain,
         source_name: source_name.to_string(),
         warnings: loader.warnings,
         max_derivation_work: loader.max_work,
+        joint_dynamics,
         site: loader.site,
     })
 }
@@ -445,7 +483,7 @@ fn example(dim: Dimension) -> &'static str {
 }
 
 /// 1-based line and column (in characters) of a byte offset, and the text of that line.
-fn locate(src: &str, offset: usize) -> (usize, usize, String) {
+pub(crate) fn locate(src: &str, offset: usize) -> (usize, usize, String) {
     let mut offset = offset.min(src.len());
     while offset > 0 && !src.is_char_boundary(offset) {
         offset -= 1;
@@ -622,29 +660,10 @@ impl Loader<'_> {
     /// A model, joint or link name (see [`is_valid_name`]).
     fn name(&self, v: &Value<'_>, field: &str) -> Result<String> {
         let s = self.string(v, field)?;
-        if is_valid_name(s) {
-            return Ok(s.to_string());
+        match name_problem(s) {
+            Some(message) => Err(self.error(v.span(), field, message)),
+            None => Ok(s.to_string()),
         }
-        let shown: String = s
-            .chars()
-            .take(MAX_NAME_LEN)
-            .flat_map(char::escape_default)
-            .collect();
-        let why = if s.is_empty() {
-            "a name must not be empty".to_string()
-        } else if s.chars().count() > MAX_NAME_LEN {
-            format!("the name \"{shown}...\" is longer than {MAX_NAME_LEN} characters")
-        } else {
-            format!(
-                "invalid name \"{shown}\": names use ASCII letters, digits, `_`, `-` and `.`, \
-                 and start with a letter or `_`"
-            )
-        };
-        Err(self.error(
-            v.span(),
-            field,
-            format!("{why}\nhelp: names reach generated code and file names; e.g. \"link_2\""),
-        ))
     }
 
     fn string<'a>(&self, v: &'a Value<'_>, field: &str) -> Result<&'a str> {
@@ -753,34 +772,12 @@ impl Loader<'_> {
         Ok(x)
     }
 
-    /// Rejects non-finite values and values beyond [`MAX_MAGNITUDE`].
+    /// Rejects non-finite values and values beyond [`MAX_MAGNITUDE`] ([`magnitude_problem`]).
     fn check_magnitude(&self, v: &Value<'_>, field: &str, x: f64, dim: Dimension) -> Result<()> {
-        if !x.is_finite() {
-            return Err(self.error(v.span(), field, "value is not finite"));
+        match magnitude_problem(x, dim) {
+            Some(message) => Err(self.error(v.span(), field, message)),
+            None => Ok(()),
         }
-        if x != 0.0 && x.abs() < MIN_MAGNITUDE {
-            return Err(self.error(
-                v.span(),
-                field,
-                format!(
-                    "{x:e} {} is out of range: nonzero quantities must be at least \
-                     {MIN_MAGNITUDE:e} in SI units (check the unit or the exponent)",
-                    dim.si_unit()
-                ),
-            ));
-        }
-        if x.abs() > MAX_MAGNITUDE {
-            return Err(self.error(
-                v.span(),
-                field,
-                format!(
-                    "{x:e} {} is out of range: quantities must be at most {MAX_MAGNITUDE:e} in SI \
-                     units (check the unit or the exponent)",
-                    dim.si_unit()
-                ),
-            ));
-        }
-        Ok(())
     }
 
     fn angle(&self, v: &Value<'_>, field: &str) -> Result<Angle> {
@@ -871,6 +868,7 @@ impl Loader<'_> {
             &[
                 ("standard", Convention::Standard),
                 ("modified", Convention::Modified),
+                ("urdf", Convention::Urdf),
             ],
         )?;
         let (v, f) = self.required(&mt, "gravity")?;
@@ -882,27 +880,20 @@ impl Loader<'_> {
         if jitems.is_empty() {
             return Err(self.error(jv.span(), &jpath, "a model needs at least one joint"));
         }
-        if jitems.len() > max_joints {
+        let urdf = convention == Convention::Urdf;
+        if !urdf && jitems.len() > max_joints {
             let at = jitems
                 .get(max_joints)
                 .map(|v| v.span())
                 .unwrap_or(jv.span());
-            return Err(self.error(
-                at,
-                &jpath,
-                format!(
-                    "{} joints; at most {max_joints} are supported (MAX_JOINTS): the symbolic \
-                     derivation grows quickly with the number of joints\n\
-                     help: if the chain is really this long, raise the limit with \
-                     `max_joints = {}` in [model]",
-                    jitems.len(),
-                    jitems.len()
-                ),
-            ));
+            return Err(self.error(at, &jpath, too_many_joints(jitems.len(), max_joints)));
         }
         let mut joints = Vec::with_capacity(jitems.len());
+        let mut fixed = Vec::with_capacity(jitems.len());
         for (i, item) in jitems.iter().enumerate() {
-            joints.push(self.joint(item, i)?);
+            let (joint, is_fixed) = self.joint(item, i, convention)?;
+            joints.push(joint);
+            fixed.push(is_fixed);
         }
         let (lv, lpath) = self.required(root, "links")?;
         let litems = self.array(lv, &lpath, None)?;
@@ -925,7 +916,7 @@ impl Loader<'_> {
         let mut links = Vec::with_capacity(litems.len());
         let mut com_checks = Vec::with_capacity(litems.len());
         for (i, item) in litems.iter().enumerate() {
-            let (link, check) = self.link(item, i)?;
+            let (link, check) = self.link(item, i, convention)?;
             links.push(link);
             com_checks.push(check);
         }
@@ -933,7 +924,64 @@ impl Loader<'_> {
         self.unique_names(litems, "links", links.iter().map(|l| l.name.as_str()))?;
 
         let (tv, tpath) = self.required(root, "tool")?;
-        let tool = self.tool(tv, tpath, joints.len())?;
+        let tool = self.tool(tv, tpath.clone(), joints.len())?;
+
+        // With URDF-style joints, fixed joints merge into the moving bodies; `moving[i]` is
+        // the file's index of chain joint `i`.
+        let (joints, links, tool, com_checks, moving) = if urdf {
+            let segments: Vec<Segment> = joints
+                .into_iter()
+                .zip(links)
+                .zip(fixed)
+                .map(|((joint, link), fixed)| Segment { joint, fixed, link })
+                .collect();
+            let lumped = lump_fixed_joints(&segments);
+            if lumped.joints.is_empty() {
+                return Err(self.error(
+                    jv.span(),
+                    &jpath,
+                    "every joint is fixed; a model needs at least one moving joint",
+                ));
+            }
+            if lumped.joints.len() > max_joints {
+                let at = lumped
+                    .moving
+                    .get(max_joints)
+                    .and_then(|&k| jitems.get(k))
+                    .map_or(jv.span(), |v| v.span());
+                return Err(self.error(
+                    at,
+                    &jpath,
+                    too_many_joints(lumped.joints.len(), max_joints),
+                ));
+            }
+            let Some((link, point, axis)) = lumped.place(tool.link, &tool.point, &tool.axis) else {
+                return Err(self.error(
+                    tv.span(),
+                    &join(&tpath, "link"),
+                    format!(
+                        "tool link {} is fixed to the base (no moving joint before it); put \
+                         the tool on a link that moves",
+                        tool.link + 1
+                    ),
+                ));
+            };
+            let checks = lumped
+                .moving
+                .iter()
+                .filter_map(|&k| com_checks.get(k).cloned())
+                .collect();
+            (
+                lumped.joints,
+                lumped.links,
+                Tool { link, point, axis },
+                checks,
+                lumped.moving,
+            )
+        } else {
+            let moving = (0..joints.len()).collect();
+            (joints, links, tool, com_checks, moving)
+        };
 
         let chain = Chain {
             name,
@@ -946,21 +994,12 @@ impl Loader<'_> {
         self.check_com_extents(&chain, &com_checks);
         if self.options.check_mass_matrix && !accept_singular {
             if let Some((j, q)) = singular_mass_matrix(&chain) {
-                let span = jitems.get(j).map(|v| v.span()).unwrap_or(jv.span());
-                let q: Vec<String> = q.iter().map(|x| format!("{x:.3}")).collect();
+                let k = moving.get(j).copied().unwrap_or(j);
+                let span = jitems.get(k).map(|v| v.span()).unwrap_or(jv.span());
                 self.warn(
                     span,
-                    &format!("joints[{j}]"),
-                    format!(
-                        "the mass matrix M(q) is singular at q = [{}]: moving joint {} there \
-                         accelerates no mass or inertia that the joints before it do not \
-                         (forward dynamics M^-1 is undefined)\n\
-                         help: give the links moved by this joint mass or inertia about its \
-                         axis (e.g. the rotor inertia), or silence this with \
-                         `accept_singular_mass_matrix = true` in [model]",
-                        q.join(", "),
-                        j + 1
-                    ),
+                    &format!("joints[{k}]"),
+                    singular_warning(&q, k + 1, "`accept_singular_mass_matrix = true` in [model]"),
                 );
             }
         }
@@ -1034,13 +1073,16 @@ impl Loader<'_> {
         Ok(())
     }
 
-    fn joint(&self, v: &Value<'_>, i: usize) -> Result<Joint> {
+    /// A `[[joints]]` table: a D-H row, or with `convention = "urdf"` a URDF-style joint
+    /// (then `true` if it is fixed).
+    fn joint(&self, v: &Value<'_>, i: usize, convention: Convention) -> Result<(Joint, bool)> {
         let t = self.table(v, format!("joints[{i}]"))?;
+        if convention == Convention::Urdf {
+            return self.urdf_joint(&t, i);
+        }
+        self.wrong_convention(&t, &["origin", "axis"], "joints", false)?;
         self.check_keys(&t, &["name", "type", "a", "alpha", "d", "theta", "limits"])?;
-        let name = match self.optional(&t, "name") {
-            Some((v, f)) => self.name(v, &f)?,
-            None => format!("joint{}", i + 1),
-        };
+        let name = self.joint_name(&t, i)?;
         let (v, f) = self.required(&t, "type")?;
         let kind = self.keyword(
             v,
@@ -1061,7 +1103,68 @@ impl Loader<'_> {
             Some((v, f)) => self.angle(v, &f)?,
             None => Angle::ZERO,
         };
-        let (v, f) = self.required(&t, "limits")?;
+        let limits = self.limits(&t, kind)?;
+        Ok((
+            Joint {
+                name,
+                kind,
+                a,
+                alpha,
+                d,
+                theta,
+                limits,
+                origin: Origin::IDENTITY,
+                axis: Joint::Z,
+            },
+            false,
+        ))
+    }
+
+    fn joint_name(&self, t: &Tbl<'_, '_>, i: usize) -> Result<String> {
+        Ok(match self.optional(t, "name") {
+            Some((v, f)) => self.name(v, &f)?,
+            None => format!("joint{}", i + 1),
+        })
+    }
+
+    /// Rejects the keys of the other convention with a message saying whose they are.
+    fn wrong_convention(
+        &self,
+        t: &Tbl<'_, '_>,
+        keys: &[&str],
+        table: &str,
+        in_urdf: bool,
+    ) -> Result<()> {
+        let found = t
+            .map
+            .iter()
+            .filter(|(k, _)| keys.contains(&k.get_ref().as_ref()))
+            .min_by_key(|(k, _)| k.span().start);
+        let Some((k, _)) = found else {
+            return Ok(());
+        };
+        let key: &str = k.get_ref().as_ref();
+        let message = if in_urdf {
+            format!(
+                "`{key}` is a D-H key; with convention = \"urdf\", `[[{table}]]` use `origin` \
+                 and `axis` (and links `inertia_rpy`)\n\
+                 help: write the joint frame as origin = {{ xyz = [...], rpy = [...] }}, or use \
+                 convention = \"standard\" or \"modified\""
+            )
+        } else {
+            format!(
+                "`{key}` belongs to convention = \"urdf\"; this model's `[[{table}]]` are \
+                 D-H rows (a, alpha, d, theta)\n\
+                 help: set convention = \"urdf\" in [model] to describe joints by their origin \
+                 and axis"
+            )
+        };
+        Err(self.error(k.span(), &join(&t.path, key), message))
+    }
+
+    /// `limits = [min, max]`: angles for a revolute joint, lengths for a prismatic one.
+    fn limits(&self, t: &Tbl<'_, '_>, kind: JointKind) -> Result<[f64; 2]> {
+        let (v, f) = self.required(t, "limits")?;
         let [lo, hi] = match self.array(v, &f, Some(2))? {
             [lo, hi] => [lo, hi],
             _ => return Err(self.error(v.span(), &f, "expected [min, max]")),
@@ -1081,32 +1184,125 @@ impl Loader<'_> {
                 "the minimum limit is greater than the maximum; write [min, max]",
             ));
         }
-        Ok(Joint {
-            name,
-            kind,
-            a,
-            alpha,
-            d,
-            theta,
-            limits,
-            origin: crate::Origin::IDENTITY,
-            axis: Joint::Z,
-        })
+        Ok(limits)
     }
 
-    fn link(&mut self, v: &Value<'_>, i: usize) -> Result<(Link, ComCheck)> {
-        let t = self.table(v, format!("links[{i}]"))?;
-        self.check_keys(
-            &t,
+    /// An rpy angle: degrees as written, radians within [`crate::RIGHT_ANGLE_TOLERANCE`]
+    /// of a right angle snapped to it ([`snap_right_angle`]).
+    fn rpy(&self, v: &Value<'_>, field: &str) -> Result<[Angle; 3]> {
+        let [r, p, y] = self.array3(v, field)?;
+        let mut out = [Angle::ZERO; 3];
+        for (k, (slot, x)) in out.iter_mut().zip([r, p, y]).enumerate() {
+            *slot = match self.angle(x, &format!("{field}[{k}]"))? {
+                Angle::Radians(a) => snap_right_angle(a),
+                exact => exact,
+            };
+        }
+        Ok(out)
+    }
+
+    /// A URDF-style `[[joints]]` table: `type`, `origin = { xyz, rpy }`, `axis`, `limits`.
+    fn urdf_joint(&self, t: &Tbl<'_, '_>, i: usize) -> Result<(Joint, bool)> {
+        self.wrong_convention(t, &["a", "alpha", "d", "theta"], "joints", true)?;
+        let (v, f) = self.required(t, "type")?;
+        // (kind, fixed, continuous)
+        let (kind, fixed, continuous) = self.keyword(
+            v,
+            &f,
+            "joint type",
             &[
-                "name",
-                "mass",
-                "com",
-                "inertia",
-                "accept_infeasible_inertia",
-                "accept_com_outside_link",
+                ("revolute", (JointKind::Revolute, false, false)),
+                ("continuous", (JointKind::Revolute, false, true)),
+                ("prismatic", (JointKind::Prismatic, false, false)),
+                ("fixed", (JointKind::Revolute, true, false)),
             ],
         )?;
+        let allowed: &[&str] = match (fixed, continuous) {
+            (true, _) => &["name", "type", "origin"],
+            (false, true) => &["name", "type", "origin", "axis"],
+            (false, false) => &["name", "type", "origin", "axis", "limits"],
+        };
+        self.check_keys(t, allowed)?;
+        let name = self.joint_name(t, i)?;
+        let origin = match self.optional(t, "origin") {
+            Some((ov, of)) => {
+                let ot = self.table(ov, of)?;
+                self.check_keys(&ot, &["xyz", "rpy"])?;
+                let xyz = match self.optional(&ot, "xyz") {
+                    Some((v, f)) => self.vec3(v, &f, Dimension::LENGTH)?,
+                    None => [Number::ZERO; 3],
+                };
+                let rpy = match self.optional(&ot, "rpy") {
+                    Some((v, f)) => self.rpy(v, &f)?,
+                    None => [Angle::ZERO; 3],
+                };
+                Origin::from_xyz_rpy(xyz, rpy)
+            }
+            None => Origin::IDENTITY,
+        };
+        let axis = if fixed {
+            Joint::Z
+        } else {
+            let (av, af) = self.required(t, "axis")?;
+            let [x, y, z] = self.array3(av, &af)?;
+            let mut axis = [Number::ZERO; 3];
+            for (k, (slot, c)) in axis.iter_mut().zip([x, y, z]).enumerate() {
+                let field = format!("{af}[{k}]");
+                *slot = self.plain_number(c, &field)?;
+                self.check_magnitude(c, &field, slot.to_f64(), Dimension::DIMENSIONLESS)?;
+            }
+            normalise_axis(&axis).ok_or_else(|| {
+                self.error(
+                    av.span(),
+                    &af,
+                    "the joint axis is zero; give the direction of motion, e.g. [0, 0, 1]",
+                )
+            })?
+        };
+        let limits = match (fixed, continuous) {
+            (false, false) => self.limits(t, kind)?,
+            (false, true) => [f64::NEG_INFINITY, f64::INFINITY],
+            (true, _) => [0.0, 0.0],
+        };
+        Ok((
+            Joint {
+                name,
+                kind,
+                a: Number::ZERO,
+                alpha: Angle::ZERO,
+                d: Number::ZERO,
+                theta: Angle::ZERO,
+                limits,
+                origin,
+                axis,
+            },
+            fixed,
+        ))
+    }
+
+    fn link(
+        &mut self,
+        v: &Value<'_>,
+        i: usize,
+        convention: Convention,
+    ) -> Result<(Link, ComCheck)> {
+        let t = self.table(v, format!("links[{i}]"))?;
+        let urdf = convention == Convention::Urdf;
+        if !urdf {
+            self.wrong_convention(&t, &["inertia_rpy"], "links", false)?;
+        }
+        let mut keys = vec![
+            "name",
+            "mass",
+            "com",
+            "inertia",
+            "accept_infeasible_inertia",
+            "accept_com_outside_link",
+        ];
+        if urdf {
+            keys.push("inertia_rpy");
+        }
+        self.check_keys(&t, &keys)?;
         let accept_com = self.flag(&t, "accept_com_outside_link")?;
         let accept_infeasible = self.flag(&t, "accept_infeasible_inertia")?;
         let name = match self.optional(&t, "name") {
@@ -1140,8 +1336,9 @@ impl Loader<'_> {
         if let Err(e) = self.check_inertia(&inertia, &it, &spans) {
             // A published model may keep moments no rigid body has (it must still be
             // positive semi-definite); the file says so explicitly and gets a warning.
-            let infeasible = e.message.contains("triangle inequality");
-            if !(accept_infeasible && infeasible) {
+            let infeasible = inertia_problem(&inertia).is_some_and(|p| p.infeasible);
+            let accept = accept_infeasible || self.options.accept_infeasible_inertia;
+            if !(accept && infeasible) {
                 return Err(e);
             }
             self.warn(
@@ -1165,6 +1362,14 @@ impl Loader<'_> {
                  help: to silence this, give the link its mass, or set its inertia to zero",
             );
         }
+        // The inertial frame's rotation (checked above as written, in that frame).
+        let inertia = match self.optional(&t, "inertia_rpy") {
+            Some((v, f)) => {
+                let r = Origin::from_xyz_rpy([Number::ZERO; 3], self.rpy(v, &f)?);
+                rotate_inertia(&r.rotation, &inertia)
+            }
+            None => inertia,
+        };
         let check = ComCheck {
             span: cv.span(),
             field: cf,
@@ -1199,87 +1404,39 @@ impl Loader<'_> {
                     format!(
                         "the centre of mass is {r:.3} m from the link frame origin, far outside \
                          the link (its joints' |a| and |d| add up to {extent:.3} m); check the \
-                         unit, and that `com` is in link {}'s own D-H frame\n\
+                         unit, and that `com` is in link {}'s own {}frame\n\
                          help: if this is intended, silence it with \
                          `accept_com_outside_link = true` in this [[links]] table",
-                        i + 1
+                        i + 1,
+                        if chain.convention == Convention::Urdf {
+                            ""
+                        } else {
+                            "D-H "
+                        }
                     ),
                 );
             }
         }
     }
 
-    /// Positive semi-definite, triangle inequalities on the diagonal, and physical
-    /// realisability (the principal moments satisfy the triangle inequalities, i.e. the
-    /// second-moment matrix `tr(I)/2 * 1 - I` is positive semi-definite).
+    /// [`inertia_problem`], located at the entry or the table.
     fn check_inertia(
         &self,
         inertia: &[[Number; 3]; 3],
         t: &Tbl<'_, '_>,
         spans: &[Range<usize>],
     ) -> Result<()> {
-        let m: [[f64; 3]; 3] = inertia.map(|row| row.map(|x| x.to_f64()));
-        let scale = m.iter().flatten().fold(0.0f64, |acc, x| acc.max(x.abs()));
-        if scale == 0.0 {
+        let Some(p) = inertia_problem(inertia) else {
             return Ok(());
-        }
-        let tol = INERTIA_TOLERANCE * scale;
-        let span_of = |k: usize| spans.get(k).cloned().unwrap_or(t.span.clone());
-        // A moment about an axis is an integral of squares: never negative, however small
-        // (the tolerance below is for the rounding of products, not for the entries).
-        for (k, name) in ["ixx", "iyy", "izz"].into_iter().enumerate() {
-            if inertia[k][k].is_negative() {
-                return Err(self.error(
-                    span_of(k),
-                    &join(&t.path, name),
-                    format!(
-                        "{name} = {} kg m^2 is negative; a moment of inertia about an axis \
-                         is never negative",
-                        units::format_short(inertia[k][k].to_f64())
-                    ),
-                ));
-            }
-        }
-        if let Some(why) = not_psd(&m, INERTIA_TOLERANCE) {
-            return Err(self.error(
-                t.span.clone(),
-                &t.path,
-                format!("the inertia tensor is not positive semi-definite: {why}"),
-            ));
-        }
-        let names = ["ixx", "iyy", "izz"];
-        for k in 0..3 {
-            let (a, b) = ((k + 1) % 3, (k + 2) % 3);
-            let (da, db, dk) = (m[a][a], m[b][b], m[k][k]);
-            if da + db < dk - tol {
-                return Err(self.error(
-                    span_of(k),
-                    &join(&t.path, names[k]),
-                    format!(
-                        "the inertia violates the triangle inequality {} + {} >= {} \
-                         ({da} + {db} < {dk} kg m^2); no rigid body has these moments",
-                        names[a], names[b], names[k]
-                    ),
-                ));
-            }
-        }
-        let half_trace = (m[0][0] + m[1][1] + m[2][2]) / 2.0;
-        let mut sigma = m.map(|row| row.map(|x| -x));
-        for (k, row) in sigma.iter_mut().enumerate() {
-            row[k] += half_trace;
-        }
-        if let Some(why) = not_psd(&sigma, INERTIA_TOLERANCE) {
-            return Err(self.error(
-                t.span.clone(),
-                &t.path,
-                format!(
-                    "no rigid body has this inertia: its principal moments violate the \
-                     triangle inequality (the second-moment matrix tr(I)/2 - I is not \
-                     positive semi-definite: {why})"
-                ),
-            ));
-        }
-        Ok(())
+        };
+        let (span, field) = match p.entry {
+            Some(k) => (
+                spans.get(k).cloned().unwrap_or(t.span.clone()),
+                join(&t.path, ["ixx", "iyy", "izz"][k % 3]),
+            ),
+            None => (t.span.clone(), t.path.clone()),
+        };
+        Err(self.error(span, &field, p.message))
     }
 
     fn tool(&self, v: &Value<'_>, path: String, dof: usize) -> Result<Tool> {
@@ -1325,6 +1482,163 @@ impl Loader<'_> {
     }
 }
 
+/// What is wrong with an inertia tensor, found by [`inertia_problem`].
+pub(crate) struct InertiaProblem {
+    /// The diagonal entry at fault (0 = ixx, 1 = iyy, 2 = izz), or `None` for the tensor.
+    pub entry: Option<usize>,
+    /// The message.
+    pub message: String,
+    /// A triangle inequality is violated (the tensor is positive semi-definite): accepted
+    /// with a warning when the file or the caller says so.
+    pub infeasible: bool,
+}
+
+/// Positive semi-definite, triangle inequalities on the diagonal, and physical
+/// realisability (the principal moments satisfy the triangle inequalities, i.e. the
+/// second-moment matrix `tr(I)/2 * 1 - I` is positive semi-definite).
+pub(crate) fn inertia_problem(inertia: &[[Number; 3]; 3]) -> Option<InertiaProblem> {
+    let m: [[f64; 3]; 3] = inertia.map(|row| row.map(|x| x.to_f64()));
+    let scale = m.iter().flatten().fold(0.0f64, |acc, x| acc.max(x.abs()));
+    if scale == 0.0 {
+        return None;
+    }
+    let tol = INERTIA_TOLERANCE * scale;
+    let problem = |entry, message, infeasible| {
+        Some(InertiaProblem {
+            entry,
+            message,
+            infeasible,
+        })
+    };
+    // A moment about an axis is an integral of squares: never negative, however small
+    // (the tolerance below is for the rounding of products, not for the entries).
+    for (k, name) in ["ixx", "iyy", "izz"].into_iter().enumerate() {
+        if inertia[k][k].is_negative() {
+            return problem(
+                Some(k),
+                format!(
+                    "{name} = {} kg m^2 is negative; a moment of inertia about an axis \
+                     is never negative",
+                    units::format_short(inertia[k][k].to_f64())
+                ),
+                false,
+            );
+        }
+    }
+    if let Some(why) = not_psd(&m, INERTIA_TOLERANCE) {
+        return problem(
+            None,
+            format!("the inertia tensor is not positive semi-definite: {why}"),
+            false,
+        );
+    }
+    let names = ["ixx", "iyy", "izz"];
+    for k in 0..3 {
+        let (a, b) = ((k + 1) % 3, (k + 2) % 3);
+        let (da, db, dk) = (m[a][a], m[b][b], m[k][k]);
+        if da + db < dk - tol {
+            return problem(
+                Some(k),
+                format!(
+                    "the inertia violates the triangle inequality {} + {} >= {} \
+                     ({da} + {db} < {dk} kg m^2); no rigid body has these moments",
+                    names[a], names[b], names[k]
+                ),
+                true,
+            );
+        }
+    }
+    let half_trace = (m[0][0] + m[1][1] + m[2][2]) / 2.0;
+    let mut sigma = m.map(|row| row.map(|x| -x));
+    for (k, row) in sigma.iter_mut().enumerate() {
+        row[k] += half_trace;
+    }
+    if let Some(why) = not_psd(&sigma, INERTIA_TOLERANCE) {
+        return problem(
+            None,
+            format!(
+                "no rigid body has this inertia: its principal moments violate the \
+                 triangle inequality (the second-moment matrix tr(I)/2 - I is not \
+                 positive semi-definite: {why})"
+            ),
+            true,
+        );
+    }
+    None
+}
+
+/// The message for a chain longer than `max` moving joints.
+fn too_many_joints(n: usize, max: usize) -> String {
+    format!(
+        "{n} joints; at most {max} are supported (MAX_JOINTS): the symbolic derivation \
+         grows quickly with the number of joints\n\
+         help: if the chain is really this long, raise the limit with `max_joints = {n}` in \
+         [model]"
+    )
+}
+
+/// The warning that `M(q)` is singular at `q`, where joint `joint` (1-based, as the file
+/// numbers it) accelerates nothing new; `silence` says how to silence it.
+pub(crate) fn singular_warning(q: &[f64], joint: usize, silence: &str) -> String {
+    let q: Vec<String> = q.iter().map(|x| format!("{x:.3}")).collect();
+    format!(
+        "the mass matrix M(q) is singular at q = [{}]: moving joint {joint} there \
+         accelerates no mass or inertia that the joints before it do not \
+         (forward dynamics M^-1 is undefined)\n\
+         help: give the links moved by this joint mass or inertia about its \
+         axis (e.g. the rotor inertia), or silence this with {silence}",
+        q.join(", ")
+    )
+}
+
+/// Why an SI value `x` of dimension `dim` is refused: not finite, nonzero below
+/// [`MIN_MAGNITUDE`] or beyond [`MAX_MAGNITUDE`].
+pub(crate) fn magnitude_problem(x: f64, dim: Dimension) -> Option<String> {
+    if !x.is_finite() {
+        return Some("value is not finite".to_string());
+    }
+    if x != 0.0 && x.abs() < MIN_MAGNITUDE {
+        return Some(format!(
+            "{x:e} {} is out of range: nonzero quantities must be at least \
+             {MIN_MAGNITUDE:e} in SI units (check the unit or the exponent)",
+            dim.si_unit()
+        ));
+    }
+    if x.abs() > MAX_MAGNITUDE {
+        return Some(format!(
+            "{x:e} {} is out of range: quantities must be at most {MAX_MAGNITUDE:e} in SI \
+             units (check the unit or the exponent)",
+            dim.si_unit()
+        ));
+    }
+    None
+}
+
+/// Why `name` is not a valid name ([`is_valid_name`]), with a help line; `None` if it is.
+pub(crate) fn name_problem(s: &str) -> Option<String> {
+    if is_valid_name(s) {
+        return None;
+    }
+    let shown: String = s
+        .chars()
+        .take(MAX_NAME_LEN)
+        .flat_map(char::escape_default)
+        .collect();
+    let why = if s.is_empty() {
+        "a name must not be empty".to_string()
+    } else if s.chars().count() > MAX_NAME_LEN {
+        format!("the name \"{shown}...\" is longer than {MAX_NAME_LEN} characters")
+    } else {
+        format!(
+            "invalid name \"{shown}\": names use ASCII letters, digits, `_`, `-` and `.`, \
+             and start with a letter or `_`"
+        )
+    };
+    Some(format!(
+        "{why}\nhelp: names reach generated code and file names; e.g. \"link_2\""
+    ))
+}
+
 /// `None` if the symmetric matrix is positive semi-definite (all principal minors
 /// non-negative, each within `tol` relative to the largest entry), else which minor is negative.
 fn not_psd(m: &[[f64; 3]; 3], tol: f64) -> Option<String> {
@@ -1359,7 +1673,8 @@ fn not_psd(m: &[[f64; 3]; 3], tol: f64) -> Option<String> {
 
 /// Where a link's centre of mass was written, for the extent check made once the whole
 /// chain is known.
-struct ComCheck {
+#[derive(Clone)]
+pub(crate) struct ComCheck {
     span: Range<usize>,
     field: String,
     /// `accept_com_outside_link = true`.
@@ -1374,11 +1689,19 @@ fn norm(v: &[Number; 3]) -> f64 {
 }
 
 /// The size of link `i`: `|a| + |d|` of the D-H rows on either side of its frame (a
-/// prismatic joint's `d` includes the larger end of its travel), plus the tool point's
-/// distance on the tool's link.
+/// prismatic joint's `d` includes the larger end of its travel), or with URDF-style joints
+/// the lengths of the two joints' origins (and travel), plus the tool point's distance on
+/// the tool's link.
 fn link_extent(chain: &Chain, i: usize) -> f64 {
     let row = |k: usize| -> f64 {
         chain.joints.get(k).map_or(0.0, |j| {
+            if chain.convention == Convention::Urdf {
+                let travel = match j.kind {
+                    JointKind::Prismatic => j.limits[0].abs().max(j.limits[1].abs()),
+                    JointKind::Revolute => 0.0,
+                };
+                return norm(&j.origin.translation) + travel;
+            }
             let d = match j.kind {
                 JointKind::Prismatic => {
                     let d0 = j.d.to_f64();
@@ -1502,7 +1825,7 @@ fn vanishing_pivot(m: &[Vec<f64>]) -> Option<usize> {
 /// Samples the joint ranges (the corners and centre of the box of limits, then
 /// pseudo-random points) and returns the first joint configuration where `M(q)` is singular,
 /// with the joint whose pivot vanishes.
-fn singular_mass_matrix(chain: &Chain) -> Option<(usize, Vec<f64>)> {
+pub(crate) fn singular_mass_matrix(chain: &Chain) -> Option<(usize, Vec<f64>)> {
     let n = chain.dof();
     // a continuous joint's infinite limits are sampled over one turn
     let limits: Vec<[f64; 2]> = chain
