@@ -1,0 +1,12 @@
+<?xml version="1.0"?>
+<!-- expect: link[name=arm].inertial.mass | out of range -->
+<robot name="r">
+  <link name="base"/>
+  <link name="arm">
+    <inertial>
+      <mass value="1e300"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>
+    </inertial>
+  </link>
+  <joint name="j1" type="continuous"><parent link="base"/><child link="arm"/></joint>
+</robot>
