@@ -386,3 +386,56 @@ fn arbitrary_input_never_panics() {
     let e = parse_urdf(&deep, "deep.urdf", &LoadOptions::default()).unwrap_err();
     assert!(e.message.contains("nested deeper"), "{e}");
 }
+
+/// The URDF-style TOML cases of the bad-model corpus, with the field and message each gets
+/// (the workspace's `tests/diagnostics.rs` snapshots their rendering with the rest).
+#[test]
+fn bad_urdf_style_toml_models() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/bad_models");
+    for (file, field, message) in [
+        (
+            "urdf_dh_key_in_urdf_joint.toml",
+            "joints[1].a",
+            "`a` is a D-H key",
+        ),
+        (
+            "urdf_origin_in_dh_joint.toml",
+            "joints[0].origin",
+            "`origin` belongs to convention = \"urdf\"",
+        ),
+        (
+            "urdf_zero_axis.toml",
+            "joints[1].axis",
+            "the joint axis is zero",
+        ),
+        (
+            "urdf_tool_on_fixed_base_link.toml",
+            "tool.link",
+            "fixed to the base",
+        ),
+        (
+            "urdf_limits_on_continuous.toml",
+            "joints[1].limits",
+            "unknown field `limits`",
+        ),
+        (
+            "urdf_missing_axis.toml",
+            "joints[1]",
+            "missing field `axis`",
+        ),
+    ] {
+        let e = load_model_with(&dir.join(file), &LoadOptions::default()).unwrap_err();
+        assert!(e.line > 0, "{file}: {e}");
+        assert_eq!(e.field, field, "{file}: {e}");
+        assert!(e.message.contains(message), "{file}: {e}");
+    }
+    // the same file without the mistake is accepted, with the exact rotated inertia
+    let text = std::fs::read_to_string(dir.join("urdf_zero_axis.toml"))
+        .unwrap()
+        .replace("axis = [0, 0, 0]", "axis = [0, 0, 1]");
+    let m = parse_model(&text, "ok.toml").unwrap();
+    assert_eq!(m.chain.dof(), 1);
+    let i = m.chain.links[0].inertia;
+    assert_eq!(i, diag(q(1, 100), q(2, 100), q(1, 100)));
+    assert_eq!(m.chain.joints[0].origin.translation[2], q(1, 10));
+}
