@@ -45,9 +45,10 @@
 //!   that the `1.5707963267948966` of URDF files gives exact zeros: it changes the angle by
 //!   less than `1e-12`. Non-finite values and magnitudes beyond [`crate::MAX_MAGNITUDE`] are
 //!   rejected as in TOML models.
-//! - Ignored, each kind noted once as a warning: `<visual>`, `<collision>` (and their
-//!   meshes), `<material>`, `<transmission>`, `<gazebo>`, `<mimic>` (the joint is read as
-//!   independent), `<calibration>`, `<safety_controller>` and unknown elements.
+//! - Ignored: `<visual>`, `<collision>` (and their meshes), `<material>`,
+//!   `<transmission>`, `<gazebo>`, `<calibration>` and `<safety_controller>`, which do not
+//!   enter the dynamics, are listed together in one warning; `<mimic>` (the joint is read
+//!   as independent) and unknown elements get a warning each.
 //!
 //! # Which chain
 //!
@@ -69,7 +70,7 @@
 // A `ModelError` is large but built once, on the cold path that ends loading.
 #![allow(clippy::result_large_err)]
 
-use std::collections::{BTreeSet, HashMap};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::ops::Range;
 
 use fcm_number::Number;
@@ -103,6 +104,7 @@ pub fn parse_urdf(
         options,
         warnings: Vec::new(),
         noted: BTreeSet::new(),
+        routine: BTreeMap::new(),
     };
     let model = reader.read()?;
     Ok(model)
@@ -117,6 +119,9 @@ struct Reader<'s> {
     warnings: Vec<ModelWarning>,
     /// The kinds of ignored elements already warned about.
     noted: BTreeSet<String>,
+    /// Ignored elements that do not enter the dynamics: per kind, the count and where the
+    /// first is.
+    routine: BTreeMap<String, (usize, Range<usize>, String)>,
 }
 
 /// A `<link>` as read.
@@ -200,9 +205,27 @@ impl Reader<'_> {
         r.start..(r.start + 1 + node.tag_name().name().len()).min(r.end)
     }
 
-    /// Warns once per kind that an element is ignored.
+    /// Warns once per kind that an element is ignored; the kinds that do not enter the
+    /// dynamics are only counted, for [`Reader::ignored_note`].
     fn ignore(&mut self, node: &Node<'_, '_>, field: &str) {
         let kind = node.tag_name().name().to_string();
+        if matches!(
+            kind.as_str(),
+            "visual"
+                | "collision"
+                | "material"
+                | "transmission"
+                | "gazebo"
+                | "calibration"
+                | "safety_controller"
+        ) {
+            let entry = self
+                .routine
+                .entry(kind)
+                .or_insert((0, Self::at(node), field.to_string()));
+            entry.0 += 1;
+            return;
+        }
         if !self.noted.insert(kind.clone()) {
             return;
         }
@@ -223,6 +246,33 @@ impl Reader<'_> {
             format!(
                 "`<{kind}>` is ignored (noted once for all of them): {why}\n\
                  help: nothing to do unless the model needs it"
+            ),
+        );
+    }
+
+    /// One warning listing the ignored elements that do not enter the dynamics, at the
+    /// first of them.
+    fn ignored_note(&mut self) {
+        let Some((span, field)) = self
+            .routine
+            .values()
+            .min_by_key(|(_, span, _)| span.start)
+            .map(|(_, span, field)| (span.clone(), field.clone()))
+        else {
+            return;
+        };
+        let list: Vec<String> = self
+            .routine
+            .iter()
+            .map(|(kind, (count, _, _))| format!("{count} <{kind}>"))
+            .collect();
+        self.warn(
+            span,
+            &field,
+            format!(
+                "ignored, as they do not enter the dynamics: {}\n\
+                 help: nothing to do; fcm reads links, joints and their inertial data",
+                list.join(", ")
             ),
         );
     }
@@ -759,6 +809,7 @@ impl Reader<'_> {
                 }
             }
         }
+        self.ignored_note();
         let site = self.error(robot_at, "robot", "");
         Ok(Model {
             chain,

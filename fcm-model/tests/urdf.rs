@@ -155,14 +155,15 @@ fn single_chain_origins_axes_limits() {
     assert_eq!(m.joint_dynamics[0].damping, 0.5);
     assert_eq!(m.joint_dynamics[0].friction, 0.1);
     assert_eq!(m.joint_dynamics[1].damping, 0.0);
-    // ignored elements are noted once per kind, located
+    // the ignored elements that do not enter the dynamics are listed in one warning, located
     let ignored: Vec<&str> = m
         .warnings
         .iter()
-        .filter(|w| w.message.contains("is ignored"))
+        .filter(|w| w.message.contains("ignored"))
         .map(|w| w.message.as_str())
         .collect();
-    assert_eq!(ignored.len(), 2, "{ignored:?}"); // material, visual
+    assert_eq!(ignored.len(), 1, "{ignored:?}");
+    assert!(ignored[0].contains("<material>") && ignored[0].contains("<visual>"));
     assert!(m.warnings.iter().all(|w| w.line > 0));
 }
 
