@@ -320,5 +320,7 @@ crosscheck!(
     panda,
     fcm_recursive,
     rrr_modified_recursive,
-    stanford_like_recursive
+    stanford_like_recursive,
+    ur5,
+    mixed
 );

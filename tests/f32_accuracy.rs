@@ -182,4 +182,4 @@ macro_rules! accuracy {
     )*};
 }
 
-accuracy!(fcm, rrr_modified, stanford_like);
+accuracy!(fcm, rrr_modified, stanford_like, ur5, mixed);

@@ -267,5 +267,7 @@ physics!(
     panda,
     fcm_recursive,
     rrr_modified_recursive,
-    stanford_like_recursive
+    stanford_like_recursive,
+    ur5,
+    mixed
 );

@@ -59,7 +59,14 @@ fn every_generated_module_has_one_function_per_output() {
     let expected: BTreeSet<&str> = fcm_dynamics::OUTPUTS.iter().map(|o| o.name).collect();
     for (module, path, recursive) in fcm_test_models::MODULES {
         let out = std::path::Path::new(path);
-        let model = fcm_model::load_model(out).unwrap_or_else(|e| panic!("{e}"));
+        let options = fcm_model::LoadOptions {
+            tip: fcm_test_models::TIPS
+                .iter()
+                .find(|(m, _)| *m == module)
+                .map(|(_, tip)| tip.to_string()),
+            ..Default::default()
+        };
+        let model = fcm_model::load_model_with(out, &options).unwrap_or_else(|e| panic!("{e}"));
         let method = if recursive {
             fcm_dynamics::Method::Recursive
         } else {

@@ -4,7 +4,7 @@ use std::io;
 use std::path::{Path, PathBuf};
 
 use fcm_dynamics::{derive_model, DeriveOptions};
-use fcm_model::{load_model, Chain, Model, ModelError, ModelWarning};
+use fcm_model::{load_model_with, Chain, Model, ModelError, ModelWarning};
 
 use crate::generate::{generate, GeneratedCode, ModuleInfo};
 
@@ -69,6 +69,7 @@ pub struct Config {
     file_name: String,
     options: DeriveOptions,
     cargo_warnings: bool,
+    load: fcm_model::LoadOptions,
 }
 
 impl Default for Config {
@@ -86,7 +87,21 @@ impl Config {
             file_name: "fcm_model.rs".to_string(),
             options: DeriveOptions::default(),
             cargo_warnings: true,
+            load: fcm_model::LoadOptions::default(),
         }
+    }
+
+    /// URDF models: the link at the end of the serial chain to read from a tree (a URDF
+    /// that is a single chain is read whole without it). Ignored for fcm model files.
+    pub fn tip(mut self, link: &str) -> Config {
+        self.load.tip = Some(link.to_string());
+        self
+    }
+
+    /// URDF models: the link the chain starts from (default: the root).
+    pub fn base(mut self, link: &str) -> Config {
+        self.load.base = Some(link.to_string());
+        self
     }
 
     /// The derivation's formulation (default [`fcm_dynamics::Method::Auto`]).
@@ -95,7 +110,8 @@ impl Config {
         self
     }
 
-    /// The model file (required). A relative path is relative to the working directory:
+    /// The model file (required): an fcm model file (TOML) or a URDF file (`.urdf`, see
+    /// [`Config::tip`]). A relative path is relative to the working directory:
     /// in a build script, the package's root.
     pub fn model(mut self, path: impl AsRef<Path>) -> Config {
         self.model = Some(path.as_ref().to_path_buf());
@@ -130,7 +146,7 @@ impl Config {
     /// Loads, derives and emits, in memory.
     pub fn generate(&self) -> Result<(Model, GeneratedCode), Error> {
         let path = self.model.as_ref().ok_or(Error::NoModel)?;
-        let model = load_model(path)?;
+        let model = load_model_with(path, &self.load)?;
         let label = path
             .file_name()
             .map_or_else(|| "model".to_string(), |n| n.to_string_lossy().into_owned());

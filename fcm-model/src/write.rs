@@ -127,7 +127,10 @@ fn line(out: &mut String, text: &str) {
 
 /// `["x unit", "y unit", "z unit"]`.
 fn quantities(v: &[Number; 3], unit: &str) -> String {
-    let parts: Vec<String> = v.iter().map(|&x| format!("\"{} {unit}\"", num(x))).collect();
+    let parts: Vec<String> = v
+        .iter()
+        .map(|&x| format!("\"{} {unit}\"", num(x)))
+        .collect();
     format!("[{}]", parts.join(", "))
 }
 

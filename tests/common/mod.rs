@@ -155,7 +155,14 @@ pub fn chain(name: &str) -> Chain {
         .find(|(module, _, _)| *module == name)
         .unwrap_or_else(|| panic!("{name} is not in fcm_test_models::MODULES"));
     let path = workspace_path(file);
-    match fcm_model::load_model(&path) {
+    let options = fcm_model::LoadOptions {
+        tip: fcm_test_models::TIPS
+            .iter()
+            .find(|(module, _)| *module == name)
+            .map(|(_, tip)| tip.to_string()),
+        ..fcm_model::LoadOptions::default()
+    };
+    match fcm_model::load_model_with(&path, &options) {
         Ok(model) => model.chain,
         Err(e) => panic!("cannot load {}: {e}", path.display()),
     }

@@ -16,7 +16,13 @@ fn main() {
         None => workspace.join("models/fcm.toml"),
     };
     use fcm_dynamics::Method::{Auto, Recursive};
-    let models = [
+    let urdf = workspace.join("tests/fixtures/urdf");
+    // URDF models: module, file, the tip link of the chain (as the Pinocchio fixtures take it)
+    let urdfs = [
+        ("ur5", urdf.join("ur5_robot.urdf"), "tool0"),
+        ("mixed", urdf.join("mixed.urdf"), "tool_tip"),
+    ];
+    let mut models = vec![
         ("fcm", user.clone(), Auto),
         (
             "rrr_modified",
@@ -49,14 +55,24 @@ fn main() {
             Auto,
         ),
     ];
+    models.extend(
+        urdfs
+            .iter()
+            .map(|(name, path, _)| (*name, path.clone(), Auto)),
+    );
+    let tip = |name: &str| urdfs.iter().find(|u| u.0 == name).map(|u| u.2);
     let mut table = String::from(
         "/// Every generated module: `(module, model file it was compiled from, recursive)`.\n\
-         pub const MODULES: [(&str, &str, bool); 9] = [\n",
+         pub const MODULES: [(&str, &str, bool); 11] = [\n",
     );
     for (name, path, method) in &models {
         let path = path.canonicalize().unwrap_or_else(|_| path.clone());
         println!("cargo:rerun-if-changed={}", path.display());
-        let result = fcm_codegen::Config::new()
+        let mut config = fcm_codegen::Config::new();
+        if let Some(t) = tip(name) {
+            config = config.tip(t);
+        }
+        let result = config
             .model(&path)
             .method(*method)
             // the test models' accepted oddities (the PUMA's massless link) are known
@@ -73,6 +89,14 @@ fn main() {
             path.display().to_string(),
             matches!(method, Recursive)
         ));
+    }
+    table.push_str("];\n");
+    table.push_str(
+        "/// The tip link of each URDF module's chain: `(module, tip)`.\n\
+         pub const TIPS: [(&str, &str); 2] = [\n",
+    );
+    for (name, _, t) in &urdfs {
+        table.push_str(&format!("    ({name:?}, {t:?}),\n"));
     }
     table.push_str("];\n");
     write("modules.rs", &table);

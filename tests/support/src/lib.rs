@@ -122,6 +122,16 @@ pub mod stanford_like_recursive {
     ));
 }
 
+pub mod ur5 {
+    fcm_runtime::include_model!("ur5");
+    include!(concat!(env!("OUT_DIR"), "/ur5_outputs.rs"));
+}
+
+pub mod mixed {
+    fcm_runtime::include_model!("mixed");
+    include!(concat!(env!("OUT_DIR"), "/mixed_outputs.rs"));
+}
+
 pub mod fcm_paper {
     fcm_runtime::include_model!("fcm_paper");
     include!(concat!(env!("OUT_DIR"), "/fcm_paper_outputs.rs"));
