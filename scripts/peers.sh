@@ -2,7 +2,9 @@
 # Times fcm's generated code next to Pinocchio 4.1 (C++, header-only, -O3 -march=native) and
 # the SymPy-generated C, in one process, round-robin on the same 64 states: the harness of
 # ../shared/peers (bench_pin.cpp), with fcm's functions (the `peers` crate, a staticlib of
-# extern "C" entry points) registered for the cannon, the PUMA 560 and the Panda. Before
+# extern "C" entry points) registered for the cannon, the PUMA 560, the Panda, and the UR5 and the
+# Panda read from their URDFs (tests/fixtures/urdf; Pinocchio reads the same files with its own
+# parser, the Panda's fingers locked by buildReducedModel). Before
 # timing, the harness checks fcm's M, C, G and tau against Pinocchio's at all 64 states.
 #
 #   PY=/path/to/venv/bin/python scripts/peers.sh [BATCHES [CALLS]]   # default 30 100000
@@ -47,7 +49,7 @@ extern "C" {
   void fcm_##m##_c(const double *, const double *, double *); \\
   void fcm_##m##_g(const double *, double *); \\
   void fcm_##m##_id(const double *, const double *, const double *, double *);
-FCM_DECL(cannon) FCM_DECL(puma560) FCM_DECL(panda)
+FCM_DECL(cannon) FCM_DECL(puma560) FCM_DECL(panda) FCM_DECL(ur5) FCM_DECL(panda_urdf)
 }
 struct FcmFns {
   const char *model;
@@ -59,11 +61,40 @@ struct FcmFns {
   void (*id)(const double *, const double *, const double *, double *);
 };
 #define FCM_FNS(name, m) {name, fcm_##m##_dof, fcm_##m##_mcg, fcm_##m##_m, fcm_##m##_c, fcm_##m##_g, fcm_##m##_id}
-static const FcmFns FCM_MODELS[] = {FCM_FNS("fcm", cannon), FCM_FNS("puma", puma560), FCM_FNS("panda", panda)};
+static const FcmFns FCM_MODELS[] = {FCM_FNS("fcm", cannon), FCM_FNS("puma", puma560), FCM_FNS("panda", panda),
+                                    FCM_FNS("ur5", ur5), FCM_FNS("panda_urdf", panda_urdf)};
 '''
 anchor = "using namespace pinocchio;"
 assert anchor in src
 src = src.replace(anchor, decl + anchor, 1)
+
+# URDF models on Pinocchio's side: its own URDF parser (libpinocchio_parsers), the Panda's
+# fingers locked by buildReducedModel at the neutral configuration, as fcm's --tip does
+src = src.replace("#include", "#include <pinocchio/parsers/urdf.hpp>\n#include <pinocchio/algorithm/model.hpp>\n#include", 1)
+ctor = "  Ctx(const char *nm, const DH &p, uint64_t seed)"
+assert ctor in src
+src = src.replace(ctor, '''  Ctx(const char *nm, Model m, uint64_t seed)
+      : name(nm), model(std::move(m)), data(model), S(make_states(model.nv, seed)), n(model.nv) {}
+''' + ctor, 1)
+urdf = '''
+static Model from_urdf(const char *file, const std::vector<std::string> &locked) {
+  Model full;
+  pinocchio::urdf::buildModel(std::string(getenv("FCM_URDF_DIR")) + "/" + file, full);
+  std::vector<JointIndex> ids;
+  for (const auto &j : locked) ids.push_back(full.getJointId(j));
+  Model reduced = ids.empty() ? full : pinocchio::buildReducedModel(full, ids, pinocchio::neutral(full));
+  reduced.gravity.linear(Eigen::Vector3d(0, 0, -9.81));
+  reduced.gravity.angular().setZero();
+  return reduced;
+}
+'''
+anchor = "int main(int argc, char **argv) {"
+src = src.replace(anchor, urdf + anchor, 1)
+anchor = '  ctx.emplace_back(new Ctx("panda", panda_params(), 3));'
+assert anchor in src
+src = src.replace(anchor, anchor + '''
+  ctx.emplace_back(new Ctx("ur5", from_urdf("ur5_robot.urdf", {}), 4));
+  ctx.emplace_back(new Ctx("panda_urdf", from_urdf("panda.urdf", {"panda_finger_joint1", "panda_finger_joint2"}), 5));''', 1)
 
 register = '''
   // ---- fcm (added by fcm's scripts/peers.sh): check against Pinocchio, then register ----
@@ -167,10 +198,11 @@ step "compiling the harness (header-only Pinocchio, -O3 -march=native; ~3 min)"
 gcc $NATIVE -std=c99 -c gen/fcm_sympy.c -o build/fcm_sympy.o
 gcc $NATIVE -std=c99 -c fcm_hand.c -o build/fcm_hand.o
 g++ $NATIVE -std=c++17 $DEFS $INC -w bench_pin.cpp build/fcm_sympy.o build/fcm_hand.o "$LIB" \
+    -L"$PREFIX/lib" -Wl,-rpath,"$PREFIX/lib" -lpinocchio_parsers -lurdfdom_model \
     -lpthread -ldl -lm -o build/bench_pin_fcm
 
 step "running: $BATCHES batches of $CALLS calls per function, round-robin"
-./build/bench_pin_fcm "$BATCHES" "$CALLS" >"$WORK/bench.json" 2>"$WORK/bench.log"
+FCM_URDF_DIR="$ROOT/tests/fixtures/urdf" ./build/bench_pin_fcm "$BATCHES" "$CALLS" >"$WORK/bench.json" 2>"$WORK/bench.log"
 grep '^check' "$WORK/bench.log" >&2
 
 "$PY" - "$WORK/bench.log" "$BATCHES" "$CALLS" <<'EOF' | tee "$WORK/fcm_vs_peers.md"
@@ -181,14 +213,15 @@ for line in open(log):
     m = re.match(r"(\w+)\s+(\S+)\s+cpu\s+([\d.]+) ns", line)
     if m:
         t[(m.group(1), m.group(2))] = float(m.group(3))
-names = {"fcm": "cannon (2)", "puma": "PUMA 560 (6)", "panda": "Panda (7)"}
+names = {"fcm": "cannon (2)", "puma": "PUMA 560 (6)", "panda": "Panda (7)",
+         "ur5": "UR5 from URDF (6)", "panda_urdf": "Panda from URDF (7)"}
 print(f"fcm against Pinocchio 4.1 (C++, header-only, -O3 -march=native), same process, round-robin,")
 print(f"64 states, median thread CPU time of {batches} batches of {calls} calls (`scripts/peers.sh`):\n")
 print("| model | function | fcm (ns) | Pinocchio (ns) | Pinocchio / fcm |")
 print("|---|---|---:|---:|---:|")
 rows = [("M + C + G", "fcm_MCG", "M+C+G"), ("M", "fcm_M", "crba"), ("C", "fcm_C", "coriolis"),
         ("G", "fcm_G", "gravity"), ("inverse dynamics (fused) vs rnea", "fcm_ID", "rnea")]
-for model in ["fcm", "puma", "panda"]:
+for model in ["fcm", "puma", "panda", "ur5", "panda_urdf"]:
     for label, ours, theirs in rows:
         a, b = t.get((model, ours)), t.get((model, theirs))
         if a and b:
@@ -201,7 +234,7 @@ if s and a:
 print("\nInverse dynamics, fused (`inverse_dynamics`) against `M qdd + C qd + G` from fcm's own M, C, G:\n")
 print("| model | fused (ns) | M qdd + C qd + G (ns) | ratio | Pinocchio rnea (ns) |")
 print("|---|---:|---:|---:|---:|")
-for model in ["fcm", "puma", "panda"]:
+for model in ["fcm", "puma", "panda", "ur5", "panda_urdf"]:
     a, b, r = t.get((model, "fcm_ID")), t.get((model, "fcm_MCG_products")), t.get((model, "rnea"))
     if a and b and r:
         print(f"| {names[model]} | {a:,.1f} | {b:,.1f} | {b / a:.1f}x | {r:,.1f} |")

@@ -3,12 +3,19 @@
 //! harness, which then times fcm round-robin with Pinocchio on the same 64 states, in the
 //! same process.
 //!
-//! For each model `<m>` (`cannon`, `puma560`, `panda`), with `N` joints:
+//! For each model `<m>` (`cannon`, `puma560`, `panda`, and from URDF files `ur5` and
+//! `panda_urdf`), with `N` joints:
 //!
 //! * `fcm_<m>_mcg(q, qd, M, C, G)`: `mass_coriolis_gravity`, `M` and `C` row-major `N×N`;
 //! * `fcm_<m>_m(q, M)`, `fcm_<m>_c(q, qd, C)`, `fcm_<m>_g(q, G)`: the three alone;
 //! * `fcm_<m>_id(q, qd, qdd, tau)`: the fused `inverse_dynamics`;
 //! * `fcm_<m>_dof()`: `N`.
+
+/// The Panda from its URDF (`tests/fixtures/urdf/panda.urdf`, fingers locked, tip
+/// `panda_hand`), compiled by this crate's build script.
+pub mod panda_urdf {
+    fcm_runtime::include_model!("panda_urdf");
+}
 
 /// Reads `N` doubles.
 ///
@@ -38,11 +45,12 @@ unsafe fn write_vector<const N: usize>(p: *mut f64, v: &[f64; N]) {
 }
 
 macro_rules! export {
-    ($module:ident, $dof:ident, $mcg:ident, $m:ident, $c:ident, $g:ident, $id:ident) => {
+    ($module:path, $dof:ident, $mcg:ident, $m:ident, $c:ident, $g:ident, $id:ident) => {
         /// The number of joints.
         #[no_mangle]
         pub extern "C" fn $dof() -> i32 {
-            fcm_test_models::$module::DOF as i32
+            use $module as model;
+            model::DOF as i32
         }
 
         /// `M`, `C` (row-major) and `G` at `(q, qd)`.
@@ -57,7 +65,7 @@ macro_rules! export {
             c: *mut f64,
             g: *mut f64,
         ) {
-            use fcm_test_models::$module as model;
+            use $module as model;
             // SAFETY: as documented above.
             unsafe {
                 let (mm, cc, gg) = model::mass_coriolis_gravity(&read(q), &read(qd));
@@ -73,8 +81,9 @@ macro_rules! export {
         /// `q` points to `N` doubles, `m` to `N * N`.
         #[no_mangle]
         pub unsafe extern "C" fn $m(q: *const f64, m: *mut f64) {
+            use $module as model;
             // SAFETY: as documented above.
-            unsafe { write_matrix(m, &fcm_test_models::$module::mass_matrix(&read(q))) }
+            unsafe { write_matrix(m, &model::mass_matrix(&read(q))) }
         }
 
         /// `C` (row-major) at `(q, qd)`.
@@ -85,7 +94,8 @@ macro_rules! export {
         pub unsafe extern "C" fn $c(q: *const f64, qd: *const f64, c: *mut f64) {
             // SAFETY: as documented above.
             unsafe {
-                let cc = fcm_test_models::$module::coriolis_matrix(&read(q), &read(qd));
+                use $module as model;
+                let cc = model::coriolis_matrix(&read(q), &read(qd));
                 write_matrix(c, &cc)
             }
         }
@@ -96,8 +106,9 @@ macro_rules! export {
         /// `q` and `g` point to `N` doubles.
         #[no_mangle]
         pub unsafe extern "C" fn $g(q: *const f64, g: *mut f64) {
+            use $module as model;
             // SAFETY: as documented above.
-            unsafe { write_vector(g, &fcm_test_models::$module::gravity(&read(q))) }
+            unsafe { write_vector(g, &model::gravity(&read(q))) }
         }
 
         /// `tau = M qdd + C qd + G`, fused.
@@ -113,7 +124,8 @@ macro_rules! export {
         ) {
             // SAFETY: as documented above.
             unsafe {
-                let t = fcm_test_models::$module::inverse_dynamics(&read(q), &read(qd), &read(qdd));
+                use $module as model;
+                let t = model::inverse_dynamics(&read(q), &read(qd), &read(qdd));
                 write_vector(tau, &t)
             }
         }
@@ -121,7 +133,7 @@ macro_rules! export {
 }
 
 export!(
-    fcm,
+    fcm_test_models::fcm,
     fcm_cannon_dof,
     fcm_cannon_mcg,
     fcm_cannon_m,
@@ -130,7 +142,7 @@ export!(
     fcm_cannon_id
 );
 export!(
-    puma560,
+    fcm_test_models::puma560,
     fcm_puma560_dof,
     fcm_puma560_mcg,
     fcm_puma560_m,
@@ -139,13 +151,31 @@ export!(
     fcm_puma560_id
 );
 export!(
-    panda,
+    fcm_test_models::panda,
     fcm_panda_dof,
     fcm_panda_mcg,
     fcm_panda_m,
     fcm_panda_c,
     fcm_panda_g,
     fcm_panda_id
+);
+export!(
+    fcm_test_models::ur5,
+    fcm_ur5_dof,
+    fcm_ur5_mcg,
+    fcm_ur5_m,
+    fcm_ur5_c,
+    fcm_ur5_g,
+    fcm_ur5_id
+);
+export!(
+    panda_urdf,
+    fcm_panda_urdf_dof,
+    fcm_panda_urdf_mcg,
+    fcm_panda_urdf_m,
+    fcm_panda_urdf_c,
+    fcm_panda_urdf_g,
+    fcm_panda_urdf_id
 );
 
 #[cfg(test)]
