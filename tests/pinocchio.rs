@@ -244,3 +244,75 @@ fn panda_with_locked_fingers_agrees_with_pinocchio() {
     check(&fx, "reference", |s| reference_values(&r, s), &mut failures);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// Each joint's axis in the base frame at `q`, as a unit direction and a point on it, from
+/// fcm-model's numeric kinematics: z of the frame after the joint (modified D-H) or its axis
+/// `u` (URDF-style).
+fn axes(chain: &fcm_model::Chain, q: &[f64]) -> Vec<([f64; 3], [f64; 3])> {
+    use fcm_model::kinematics::{mul, DhJoint, IDENTITY};
+    let mut pose = IDENTITY;
+    chain
+        .joints
+        .iter()
+        .zip(q)
+        .map(|(j, &qi)| {
+            let dh = DhJoint::new(j);
+            pose = mul(&pose, &dh.transform(chain.convention, qi));
+            let u = dh.axis;
+            let dir = std::array::from_fn(|r| (0..3).map(|c| pose[r][c] * u[c]).sum());
+            (dir, [pose[0][3], pose[1][3], pose[2][3]])
+        })
+        .collect()
+}
+
+/// The Panda's URDF (fingers locked) and `models/panda.toml` (Franka's modified D-H table)
+/// describe the same joint axes: at 200 states every axis has the same direction and the
+/// same line in space to 1e-12 m. (Where they differ, and why, is printed: the tool point,
+/// 0.107 m further out on the URDF's `panda_hand`, and the inertial parameters, which the
+/// TOML takes from Gaz et al. 2019 and the URDF from Franka's description.)
+#[test]
+fn panda_urdf_and_modified_dh_table_have_the_same_axes() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dh = fcm_model::load_model(&root.join("models/panda.toml"))
+        .expect("panda.toml")
+        .chain;
+    let urdf = fixture("panda.json").chain;
+    assert_eq!(dh.dof(), urdf.dof());
+    let mut rng = common::Rng::new(0x9A7DA, "panda axes");
+    let limits: [[f64; 2]; 7] = std::array::from_fn(|i| dh.joints[i].limits);
+    let mut worst: f64 = 0.0;
+    for _ in 0..200 {
+        let q = rng.joint_positions(&limits, &[true; 7]);
+        for ((d1, p1), (d2, p2)) in axes(&dh, &q).into_iter().zip(axes(&urdf, &q)) {
+            let dd = (0..3).map(|k| (d1[k] - d2[k]).abs()).fold(0.0, f64::max);
+            // distance of p2 from the line (p1, d1)
+            let w: [f64; 3] = std::array::from_fn(|k| p2[k] - p1[k]);
+            let along: f64 = (0..3).map(|k| w[k] * d1[k]).sum();
+            let off = (0..3)
+                .map(|k| (w[k] - along * d1[k]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            worst = worst.max(dd).max(off);
+        }
+    }
+    eprintln!("panda: axes of the URDF and the D-H table differ by at most {worst:.1e}");
+    assert!(worst < 1e-12, "{worst:e}");
+
+    // where the two models differ: printed for the record, not asserted
+    let (rd, ru) = (
+        reference::RefModel::new(&dh),
+        reference::RefModel::new(&urdf),
+    );
+    let q = [0.3, -0.5, 0.2, -1.8, 0.4, 1.6, -0.7];
+    let (md, mu) = (reference::crba(&rd, &q), reference::crba(&ru, &q));
+    let (gd, gu) = (reference::gravity(&rd, &q), reference::gravity(&ru, &q));
+    let tool = (reference::tool_position(&ru, &q) - reference::tool_position(&rd, &q)).norm();
+    eprintln!(
+        "panda: at q = {q:?}: |M_urdf - M_dh|max / |M_dh|max = {:.2}, |G_urdf - G_dh|max / \
+         |G_dh|max = {:.2}, tool points {tool:.4} m apart; total mass {:.3} kg (URDF) vs {:.3} kg",
+        (&mu - &md).amax() / md.amax(),
+        (&gu - &gd).amax() / gd.amax(),
+        urdf.links.iter().map(|l| l.mass.to_f64()).sum::<f64>(),
+        dh.links.iter().map(|l| l.mass.to_f64()).sum::<f64>(),
+    );
+}
