@@ -358,6 +358,21 @@ pub fn run(cli: Cli) -> Result<String, Failure> {
             output,
         } => {
             let m = load(&model)?;
+            let urdf_gravity = [0.0, 0.0, -9.81];
+            if format == ExportFormat::Urdf
+                && (0..3).any(|i| m.chain.gravity[i].to_f64() != urdf_gravity[i])
+            {
+                eprintln!(
+                    "warning: URDF has no gravity, and readers assume [0, 0, -9.81] m/s^2; this \
+                     model's is [{}] m/s^2 (written in the file's header comment only)",
+                    m.chain
+                        .gravity
+                        .iter()
+                        .map(|g| g.to_f64().to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
+            }
             let text = match format {
                 ExportFormat::Urdf => fcm_model::to_urdf(&m.chain),
                 ExportFormat::Toml => fcm_model::to_toml(

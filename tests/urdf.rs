@@ -1,4 +1,5 @@
-//! Real URDFs against Pinocchio: fcm's dynamics of the UR5, the Panda (fingers locked) and a
+//! URDF models. Round trips: any model exported to URDF and read back, and any URDF imported
+//! to a model file and read back, give the same dynamics. Real URDFs against Pinocchio: fcm's dynamics of the UR5, the Panda (fingers locked) and a
 //! hand-made tree (`tests/fixtures/urdf/`) at 50 states each, against the values Pinocchio
 //! 4.1.0 computed from the same files (`tests/fixtures/pinocchio/*.json`, written once by
 //! `scripts/pinocchio_fixtures.py`; the suite needs no Python). Checked: the generated code
@@ -315,4 +316,70 @@ fn panda_urdf_and_modified_dh_table_have_the_same_axes() {
         urdf.links.iter().map(|l| l.mass.to_f64()).sum::<f64>(),
         dh.links.iter().map(|l| l.mass.to_f64()).sum::<f64>(),
     );
+}
+
+/// `derivation_values` of two chains at 20 states agree to 1e-13 relative.
+fn same_dynamics(a: &fcm_model::Chain, b: &fcm_model::Chain, what: &str) {
+    assert_eq!(a.dof(), b.dof(), "{what}");
+    let (da, db) = (
+        derive(a, &DeriveOptions::default()),
+        derive(b, &DeriveOptions::default()),
+    );
+    let mut rng = common::Rng::new(0xE4F0, what);
+    for _ in 0..20 {
+        let n = a.dof();
+        let s = State {
+            q: (0..n).map(|_| rng.uniform(-3.0, 3.0)).collect(),
+            qd: (0..n).map(|_| rng.uniform(-2.0, 2.0)).collect(),
+            qdd: (0..n).map(|_| rng.uniform(-2.0, 2.0)).collect(),
+            values: Vec::new(),
+        };
+        for ((key, x), (_, y)) in derivation_values(&da, &s)
+            .into_iter()
+            .zip(derivation_values(&db, &s))
+        {
+            let scale = x.iter().fold(1e-300f64, |m, v| m.max(v.abs()));
+            let err = x.iter().zip(&y).fold(0f64, |m, (p, q)| m.max((p - q).abs())) / scale;
+            assert!(err < 1e-13, "{what} {key}: {err:e}");
+        }
+    }
+}
+
+/// `fcm export --format urdf` then reading the URDF back: the same equations.
+#[test]
+fn export_then_import_gives_the_same_dynamics() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    for path in [
+        "tests/models/fcm_paper.toml",
+        "models/puma560.toml",
+        "models/panda.toml",
+        "tests/models/rrr_modified.toml",
+        "tests/models/stanford_like.toml",
+    ] {
+        let model = fcm_model::load_model(&root.join(path)).expect("model");
+        let urdf = fcm_model::to_urdf(&model.chain);
+        let options = LoadOptions {
+            // the PUMA keeps its published, infeasible moments (the TOML says so per link)
+            accept_infeasible_inertia: true,
+            ..LoadOptions::default()
+        };
+        let mut back = fcm_model::parse_urdf(&urdf, "exported.urdf", &options)
+            .unwrap_or_else(|e| panic!("{path}: {}", fcm_model::render_error(&e)))
+            .chain;
+        // URDF has no gravity: a reader takes -9.81 m/s^2 along z (rrr_modified's is tilted)
+        back.gravity = model.chain.gravity;
+        same_dynamics(&model.chain, &back, path);
+    }
+}
+
+/// `fcm import` then reading the model file back: the same equations.
+#[test]
+fn import_then_load_gives_the_same_dynamics() {
+    for file in ["ur5.json", "mixed.json", "panda.json"] {
+        let fx = fixture(file);
+        let text = fcm_model::to_toml(&fx.chain, &[]);
+        let back = fcm_model::parse_model(&text, "imported.toml")
+            .unwrap_or_else(|e| panic!("{file}: {}", fcm_model::render_error(&e)));
+        same_dynamics(&fx.chain, &back.chain, file);
+    }
 }
