@@ -248,3 +248,69 @@ fn eval_refuses_a_non_finite_result() {
         "{err}"
     );
 }
+
+/// `fcm eval` on a URDF tree: `--tip` chooses the chain (the values agree with Pinocchio, see
+/// tests/urdf.rs); without it, the error lists the leaves to choose from.
+#[test]
+fn eval_reads_a_urdf_tree_with_a_tip() {
+    let urdf = "tests/fixtures/urdf/mixed.urdf";
+    let q = "0.1,0.2,0.03,0.4,0.5";
+    let v = parse(&fcm(&[
+        "eval", "--model", urdf, "--tip", "tool_tip", "--q", q, "--json",
+    ]));
+    assert_eq!(v["M"].as_array().map(Vec::len), Some(5));
+    let out = fcm(&["eval", "--model", urdf, "--q", q]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("mixed.urdf:") && err.contains("--tip") && err.contains("tool_tip"),
+        "{err}"
+    );
+}
+
+/// `fcm import` writes a model file that `fcm eval` reads to the same numbers, and does not
+/// replace an existing file without `--force`; `fcm export --format urdf` writes XML.
+#[test]
+fn import_and_export_round_trip_on_the_command_line() {
+    let dir = std::env::temp_dir().join(format!("fcm-cli-import-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("scratch folder");
+    let toml = dir.join("ur5.toml");
+    let toml_s = toml.to_str().expect("UTF-8 path");
+    let urdf = "tests/fixtures/urdf/ur5_robot.urdf";
+    let out = fcm(&["import", urdf, "--tip", "tool0", "-o", toml_s]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let before = std::fs::read(&toml).expect("written");
+    let again = fcm(&["import", urdf, "--tip", "tool0", "-o", toml_s]);
+    assert!(!again.status.success());
+    assert!(String::from_utf8_lossy(&again.stderr).contains("--force"));
+    assert_eq!(std::fs::read(&toml).expect("kept"), before, "not replaced");
+    let q = "0.3,-0.7,1.1,0.2,-0.4,0.9";
+    let a = parse(&fcm(&[
+        "eval", "--model", urdf, "--tip", "tool0", "--q", q, "--json",
+    ]));
+    let b = parse(&fcm(&["eval", "--model", toml_s, "--q", q, "--json"]));
+    let (ma, mb) = (a["M"].to_string(), b["M"].to_string());
+    let flat = |s: &str| -> Vec<f64> {
+        s.split(|c: char| c == ',' || c == '[' || c == ']')
+            .filter_map(|x| x.trim().parse().ok())
+            .collect()
+    };
+    for (x, y) in flat(&ma).into_iter().zip(flat(&mb)) {
+        assert!(close(x, y, 1.0), "{x} {y}");
+    }
+    let out = fcm(&[
+        "export",
+        "--format",
+        "urdf",
+        "--model",
+        "models/puma560.toml",
+    ]);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("<robot name=\"puma560\"") && text.contains("</robot>"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

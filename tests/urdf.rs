@@ -339,7 +339,11 @@ fn same_dynamics(a: &fcm_model::Chain, b: &fcm_model::Chain, what: &str) {
             .zip(derivation_values(&db, &s))
         {
             let scale = x.iter().fold(1e-300f64, |m, v| m.max(v.abs()));
-            let err = x.iter().zip(&y).fold(0f64, |m, (p, q)| m.max((p - q).abs())) / scale;
+            let err = x
+                .iter()
+                .zip(&y)
+                .fold(0f64, |m, (p, q)| m.max((p - q).abs()))
+                / scale;
             assert!(err < 1e-13, "{what} {key}: {err:e}");
         }
     }
