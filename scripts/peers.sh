@@ -9,7 +9,7 @@
 #
 #   PY=/path/to/venv/bin/python scripts/peers.sh [BATCHES [CALLS]]   # default 30 100000
 #
-# PY: a python whose environment has `pin==4.1.0 libpinocchio==4.1.0 cmeel-eigen==3.4.1
+# PY: a python whose environment has `pin==4.1.0 libpinocchio==4.1.0 cmeel-eigen==3.4.1 cmeel-urdfdom-headers==3.0.0
 # numpy sympy==1.14.0` (python3 -m venv V && V/bin/pip install ... the same).
 # PEERS: the harness to copy (default ../shared/peers, read-only; the copy goes to
 # target/peers). Compiling the harness takes about 3 minutes; a run of 30 batches about 5.
@@ -188,7 +188,7 @@ EOF
 
 NATIVE="-O3 -march=native -DNDEBUG"
 DEFS="-DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_FUSION_INVOKE_MAX_ARITY=12"
-INC="-I$PREFIX/include -I$PREFIX/include/eigen3"
+INC="-I$PREFIX/include -I$PREFIX/include/eigen3 -I$PREFIX/include/urdfdom_headers"
 mkdir -p build
 if [[ ! -f gen/fcm_sympy.c ]]; then
     step "$PY sympy_fcm.py (the SymPy-generated C of the cannon)"
