@@ -9,7 +9,7 @@
 #
 #   PY=/path/to/venv/bin/python scripts/peers.sh [BATCHES [CALLS]]   # default 30 100000
 #
-# PY: a python whose environment has `pin==4.1.0 libpinocchio==4.1.0 cmeel-eigen==3.4.1 cmeel-urdfdom-headers==3.0.0
+# PY: a python whose environment has `pin==4.1.0 libpinocchio==4.1.0 cmeel-eigen==3.4.1
 # numpy sympy==1.14.0` (python3 -m venv V && V/bin/pip install ... the same).
 # PEERS: the harness to copy (default ../shared/peers, read-only; the copy goes to
 # target/peers). Compiling the harness takes about 3 minutes; a run of 30 batches about 5.
@@ -68,24 +68,55 @@ anchor = "using namespace pinocchio;"
 assert anchor in src
 src = src.replace(anchor, decl + anchor, 1)
 
-# URDF models on Pinocchio's side: its own URDF parser (libpinocchio_parsers), the Panda's
-# fingers locked by buildReducedModel at the neutral configuration, as fcm's --tip does
-src = src.replace("#include", "#include <pinocchio/parsers/urdf.hpp>\n#include <pinocchio/algorithm/model.hpp>\n#include", 1)
+# URDF models on Pinocchio's side: read by Pinocchio's own URDF parser (Python, the same
+# 4.1.0), the Panda's fingers locked by buildReducedModel at the neutral configuration as
+# fcm's --tip does, dumped joint by joint (type, parent, placement, inertia) to
+# urdf_models.txt and rebuilt here with the header-only library (linking the prebuilt
+# parser into this -march=native build breaks Eigen's alignment ABI)
 ctor = "  Ctx(const char *nm, const DH &p, uint64_t seed)"
 assert ctor in src
 src = src.replace(ctor, '''  Ctx(const char *nm, Model m, uint64_t seed)
       : name(nm), model(std::move(m)), data(model), S(make_states(model.nv, seed)), n(model.nv) {}
 ''' + ctor, 1)
 urdf = '''
-static Model from_urdf(const char *file, const std::vector<std::string> &locked) {
-  Model full;
-  pinocchio::urdf::buildModel(std::string(getenv("FCM_URDF_DIR")) + "/" + file, full);
-  std::vector<JointIndex> ids;
-  for (const auto &j : locked) ids.push_back(full.getJointId(j));
-  Model reduced = ids.empty() ? full : pinocchio::buildReducedModel(full, ids, pinocchio::neutral(full));
-  reduced.gravity.linear(Eigen::Vector3d(0, 0, -9.81));
-  reduced.gravity.angular().setZero();
-  return reduced;
+#include <fstream>
+// A model dumped by scripts/peers.sh from Pinocchio's URDF parser: per joint, a line
+// "name type parent ax ay az  R(9, row-major) p(3)  mass  lever(3)  I(6: xx xy yy xz yz zz)".
+static Model from_dump(const char *robot) {
+  std::ifstream in(std::string(getenv("FCM_URDF_DUMP")));
+  Model model;
+  model.name = robot;
+  std::string r, name, type;
+  int count;
+  while (in >> r >> count) {
+    for (int k = 0; k < count; ++k) {
+      int parent;
+      double ax[3], R[9], p[3], m, c[3], I[6];
+      in >> name >> type >> parent;
+      for (double &x : ax) in >> x;
+      for (double &x : R) in >> x;
+      for (double &x : p) in >> x;
+      in >> m;
+      for (double &x : c) in >> x;
+      for (double &x : I) in >> x;
+      if (r != robot) continue;
+      Eigen::Matrix3d rot;
+      rot << R[0], R[1], R[2], R[3], R[4], R[5], R[6], R[7], R[8];
+      SE3 placement(rot, Eigen::Vector3d(p[0], p[1], p[2]));
+      Eigen::Matrix3d inertia;
+      inertia << I[0], I[1], I[3], I[1], I[2], I[4], I[3], I[4], I[5];
+      JointIndex id;
+      if (type == "JointModelRX") id = model.addJoint(parent, JointModelRX(), placement, name);
+      else if (type == "JointModelRY") id = model.addJoint(parent, JointModelRY(), placement, name);
+      else if (type == "JointModelRZ") id = model.addJoint(parent, JointModelRZ(), placement, name);
+      else id = model.addJoint(parent, JointModelRevoluteUnaligned(Eigen::Vector3d(ax[0], ax[1], ax[2])), placement, name);
+      model.appendBodyToJoint(id, Inertia(m, Eigen::Vector3d(c[0], c[1], c[2]), inertia), SE3::Identity());
+    }
+  }
+  if (model.njoints <= 1) { fprintf(stderr, "no model %s in the dump\\n", robot); std::exit(1); }
+  model.gravity.linear(Eigen::Vector3d(0, 0, -9.81));
+  model.gravity.angular().setZero();
+  return model;
 }
 '''
 anchor = "int main(int argc, char **argv) {"
@@ -93,8 +124,8 @@ src = src.replace(anchor, urdf + anchor, 1)
 anchor = '  ctx.emplace_back(new Ctx("panda", panda_params(), 3));'
 assert anchor in src
 src = src.replace(anchor, anchor + '''
-  ctx.emplace_back(new Ctx("ur5", from_urdf("ur5_robot.urdf", {}), 4));
-  ctx.emplace_back(new Ctx("panda_urdf", from_urdf("panda.urdf", {"panda_finger_joint1", "panda_finger_joint2"}), 5));''', 1)
+  ctx.emplace_back(new Ctx("ur5", from_dump("ur5"), 4));
+  ctx.emplace_back(new Ctx("panda_urdf", from_dump("panda_urdf"), 5));''', 1)
 
 register = '''
   // ---- fcm (added by fcm's scripts/peers.sh): check against Pinocchio, then register ----
@@ -188,21 +219,40 @@ EOF
 
 NATIVE="-O3 -march=native -DNDEBUG"
 DEFS="-DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_FUSION_INVOKE_MAX_ARITY=12"
-INC="-I$PREFIX/include -I$PREFIX/include/eigen3 -I$PREFIX/include/urdfdom_headers"
+INC="-I$PREFIX/include -I$PREFIX/include/eigen3"
 mkdir -p build
 if [[ ! -f gen/fcm_sympy.c ]]; then
     step "$PY sympy_fcm.py (the SymPy-generated C of the cannon)"
     "$PY" sympy_fcm.py >"$WORK/sympy.log"
 fi
+step "$PY: Pinocchio reads the UR5 and Panda URDFs (urdf_models.txt)"
+"$PY" - "$ROOT/tests/fixtures/urdf" >urdf_models.txt <<'EOF'
+import sys, pinocchio as pin
+d = sys.argv[1]
+for robot, file, locked in [("ur5", "ur5_robot.urdf", []),
+                            ("panda_urdf", "panda.urdf", ["panda_finger_joint1", "panda_finger_joint2"])]:
+    full = pin.buildModelFromUrdf(f"{d}/{file}")
+    ids = [full.getJointId(j) for j in locked]
+    m = pin.buildReducedModel(full, ids, pin.neutral(full)) if ids else full
+    print(robot, m.njoints - 1)
+    for j in range(1, m.njoints):
+        jm = m.joints[j]
+        t = jm.shortname()
+        axis = list(jm.extract().axis) if t == "JointModelRevoluteUnaligned" else [0, 0, 0]
+        P, I = m.jointPlacements[j], m.inertias[j]
+        J = I.inertia
+        vals = [*axis, *P.rotation.flatten(), *P.translation, I.mass, *I.lever,
+                J[0, 0], J[0, 1], J[1, 1], J[0, 2], J[1, 2], J[2, 2]]
+        print(m.names[j], t, m.parents[j], " ".join(repr(float(x)) for x in vals))
+EOF
 step "compiling the harness (header-only Pinocchio, -O3 -march=native; ~3 min)"
 gcc $NATIVE -std=c99 -c gen/fcm_sympy.c -o build/fcm_sympy.o
 gcc $NATIVE -std=c99 -c fcm_hand.c -o build/fcm_hand.o
 g++ $NATIVE -std=c++17 $DEFS $INC -w bench_pin.cpp build/fcm_sympy.o build/fcm_hand.o "$LIB" \
-    -L"$PREFIX/lib" -Wl,-rpath,"$PREFIX/lib" -lpinocchio_parsers -lurdfdom_model \
     -lpthread -ldl -lm -o build/bench_pin_fcm
 
 step "running: $BATCHES batches of $CALLS calls per function, round-robin"
-FCM_URDF_DIR="$ROOT/tests/fixtures/urdf" ./build/bench_pin_fcm "$BATCHES" "$CALLS" >"$WORK/bench.json" 2>"$WORK/bench.log"
+FCM_URDF_DUMP="$WORK/harness/urdf_models.txt" ./build/bench_pin_fcm "$BATCHES" "$CALLS" >"$WORK/bench.json" 2>"$WORK/bench.log"
 grep '^check' "$WORK/bench.log" >&2
 
 "$PY" - "$WORK/bench.log" "$BATCHES" "$CALLS" <<'EOF' | tee "$WORK/fcm_vs_peers.md"
