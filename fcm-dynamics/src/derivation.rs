@@ -7,7 +7,8 @@
 //!    `cos q_i` as atoms; joint axes, centres of mass and their Jacobians;
 //! 2. the formulation: the closed forms of `lagrangian` (expanded `M`, `C` from
 //!    its Christoffel symbols, `G = dP/dq`, `tau = M qdd + C qd + G`), or
-//!    `recursive` (`M` by CRBA, `tau` and `C qd` by RNEA);
+//!    `recursive` (`M` by CRBA, `C` by the recursive algorithm of Echeandia and Wensing,
+//!    `G` from the CRBA's composite bodies, `tau` and `C qd` by RNEA);
 //! 3. the outputs of the tool and of external forces (`tool`);
 //! 4. folding the constant angles into numbers, then the kinetic energy.
 //!
@@ -41,7 +42,8 @@ pub enum Method {
     /// `M = sum_i m_i Jv_i^T Jv_i + Jw_i^T R_i I_i R_i^T Jw_i`, fully expanded (within the
     /// budget) and `tau = M qdd + C qd + G`: the shortest closed forms for short chains.
     Lagrangian,
-    /// Composite-rigid-body `M` and recursive Newton-Euler `tau` over symbols, every
+    /// Composite-rigid-body `M`, recursive Newton-Euler `tau`, the recursive
+    /// (Christoffel-consistent) `C` and `G` from the composite bodies, over symbols, every
     /// intermediate quantity a shared temporary: for long chains.
     Recursive,
     /// `Lagrangian` up to 4 joints with at most one constant angle that is not a multiple
@@ -274,12 +276,10 @@ fn derive_within(chain: &Chain, options: &DeriveOptions, max_work: u64) -> (Deri
         }
         None => {
             let jf = recursive::joint_frames(&mut b, chain, &q);
-            let m = recursive::crba(&mut b, &jf);
-            // C from the Christoffel symbols of the CRBA's M, G from P; the closed forms
-            // of tau and C qd are replaced by Newton-Euler's
-            let mut d = lagrangian::closed_forms(&mut b, chain, m, &com_world, &q, &qd, &qdd);
-            recursive::newton_euler(&mut b, &jf, &qd, &qdd, &mut d);
-            d
+            let crba = recursive::crba(&mut b, &jf);
+            let gravity_vector = b.gravity(chain);
+            let pe = lagrangian::potential_energy(&mut b, chain, gravity_vector, &com_world);
+            recursive::dynamics(&mut b, &jf, crba, gravity_vector, pe, &qd, &qdd)
         }
     };
 

@@ -18,8 +18,6 @@ pub(crate) struct Dynamics {
     pub(crate) coriolis_matrix: Vec<Vec<Id>>,
     /// `C(q, qd) qd`.
     pub(crate) coriolis_torque: Vec<Id>,
-    /// The gravity vector (base frame) as expressions.
-    pub(crate) gravity_vector: V3,
     /// `P(q)`.
     pub(crate) potential_energy: Id,
     /// `G(q)`.
@@ -115,7 +113,6 @@ pub(crate) fn closed_forms(
         mass_matrix,
         coriolis_matrix,
         coriolis_torque,
-        gravity_vector,
         potential_energy,
         gravity,
         inverse_dynamics,
@@ -126,7 +123,12 @@ pub(crate) fn closed_forms(
 /// `C_kj = sum_i (dM_kj/dq_i + dM_ki/dq_j - dM_ij/dq_k) qd_i / 2`.
 // Index loops over matrix entries read like the formulas they implement.
 #[allow(clippy::needless_range_loop)]
-fn christoffel(b: &mut Builder, mass_matrix: &[Vec<Id>], q: &[Var], qd: &[Var]) -> Vec<Vec<Id>> {
+pub(crate) fn christoffel(
+    b: &mut Builder,
+    mass_matrix: &[Vec<Id>],
+    q: &[Var],
+    qd: &[Var],
+) -> Vec<Vec<Id>> {
     let n = q.len();
     let zero = b.ar.int(0);
     // dm[k][i][j] = d M_ij / d q_k
@@ -163,7 +165,12 @@ fn christoffel(b: &mut Builder, mass_matrix: &[Vec<Id>], q: &[Var], qd: &[Var]) 
 }
 
 /// `P = -sum_i m_i g . p_ci`.
-fn potential_energy(b: &mut Builder, chain: &Chain, gravity: V3, com_world: &[V3]) -> Id {
+pub(crate) fn potential_energy(
+    b: &mut Builder,
+    chain: &Chain,
+    gravity: V3,
+    com_world: &[V3],
+) -> Id {
     let mut pe_terms = Vec::with_capacity(com_world.len());
     for (i, link) in chain.links.iter().enumerate() {
         let mass = b.param(&format!("m{}", i + 1), link.mass);

@@ -336,8 +336,20 @@ fn motion(b: &mut Builder, kind: JointKind, q: Id, c: M3, t: V3, d0: Id) -> (Opt
     }
 }
 
+/// What the composite-rigid-body algorithm forms, and the Coriolis matrix reuses.
+pub(crate) struct Crba {
+    /// `M(q)`.
+    pub(crate) mass_matrix: Vec<Vec<Id>>,
+    /// Composite body `i` (links `i..n`): mass, first moment and inertia about the origin,
+    /// in joint frame `i`.
+    composite: Vec<(Id, V3, M3)>,
+    /// `wrenches[j][i]`, `i <= j`: the wrench `I^C_j S_j` (force, moment) of composite `j`
+    /// under a unit `qdd_j`, in joint frame `i`.
+    wrenches: Vec<Vec<(V3, V3)>>,
+}
+
 /// `M(q)` by the composite-rigid-body algorithm.
-pub(crate) fn crba(b: &mut Builder, jf: &JointFrames) -> Vec<Vec<Id>> {
+pub(crate) fn crba(b: &mut Builder, jf: &JointFrames) -> Crba {
     let n = jf.rot.len();
     let zero = b.ar.int(0);
     let mut m = vec![vec![zero; n]; n];
@@ -384,6 +396,7 @@ pub(crate) fn crba(b: &mut Builder, jf: &JointFrames) -> Vec<Vec<Id>> {
         }
         comp[i - 1] = (mass, h, jn);
     }
+    let mut wrenches = Vec::with_capacity(n);
     for i in 0..n {
         let (mc, hc, jc) = comp[i];
         // wrench (force f, moment n about the origin) of composite i under unit qdd_i
@@ -397,6 +410,7 @@ pub(crate) fn crba(b: &mut Builder, jf: &JointFrames) -> Vec<Vec<Id>> {
                 ([zero, zero, mc], [hc[1], nhx, zero])
             }
         };
+        let mut column = vec![(f, nm); i + 1];
         m[i][i] = joint_component(jf.kinds[i], f, nm);
         for j in (0..i).rev() {
             let p = jf.pos[j + 1];
@@ -406,17 +420,23 @@ pub(crate) fn crba(b: &mut Builder, jf: &JointFrames) -> Vec<Vec<Id>> {
             let n2 = b.add3(n1, pf);
             f = b.freeze3(f1);
             nm = b.freeze3(n2);
+            column[j] = (f, nm);
             let x = joint_component(jf.kinds[j], f, nm);
             m[i][j] = x;
             m[j][i] = x;
         }
+        wrenches.push(column);
     }
     for row in m.iter_mut() {
         for x in row.iter_mut() {
             *x = b.s(*x);
         }
     }
-    m
+    Crba {
+        mass_matrix: m,
+        composite: comp,
+        wrenches,
+    }
 }
 
 /// `tau(q, qd, qdd)` by recursive Newton-Euler (with gravity); `qd`, `qdd` may be zero
@@ -508,23 +528,284 @@ fn joint_component(kind: JointKind, f: V3, n: V3) -> Id {
     }
 }
 
-/// Replaces the closed forms of `tau` and `C qd` in `d` by Newton-Euler ones, and forms the
-/// bias `C qd + G` the same way.
-pub(crate) fn newton_euler(
+/// The spatial velocity of every joint frame in itself: the angular velocity and the
+/// velocity of the origin, both frozen. The angular velocities are those of [`rnea`]
+/// (the same expressions, hence the same temporaries).
+fn velocities(b: &mut Builder, jf: &JointFrames, qd: &[Id]) -> Vec<(V3, V3)> {
+    let zero = b.ar.int(0);
+    let mut w: V3 = [zero; 3];
+    let mut u: V3 = [zero; 3];
+    let mut out = Vec::with_capacity(jf.rot.len());
+    for (i, kind) in jf.kinds.iter().enumerate() {
+        let wp = b.cross(w, jf.pos[i]);
+        let up = b.add3(u, wp);
+        let wi0 = jf.rot_t_vec(b, i, w);
+        let ui0 = jf.rot_t_vec(b, i, up);
+        let z = [zero, zero, qd[i]];
+        let (wi, ui) = match kind {
+            JointKind::Revolute => (b.add3(wi0, z), ui0),
+            JointKind::Prismatic => (wi0, b.add3(ui0, z)),
+        };
+        w = b.freeze3(wi);
+        u = b.freeze3(ui);
+        out.push((w, u));
+    }
+    out
+}
+
+/// `Psidot_i = v_i x S_i` (angular, linear) for joint frame `i`'s velocity `(w, u)`:
+/// `[w x z; u x z]` (revolute) or `[0; w x z]` (prismatic).
+fn psidot(b: &mut Builder, kind: JointKind, (w, u): (V3, V3)) -> (V3, V3) {
+    let zero = b.ar.int(0);
+    let wz = [w[1], b.ar.neg(w[0]), zero];
+    match kind {
+        JointKind::Revolute => (wz, [u[1], b.ar.neg(u[0]), zero]),
+        JointKind::Prismatic => ([zero; 3], wz),
+    }
+}
+
+/// The Coriolis factor of one body, `B = 1/2 [(v x*) I - I (v x) + (I v) xbar*]`, for its
+/// velocity `(w, u)` and inertia `(m, h, J)` about the frame's origin. Written out in
+/// 3-blocks it is `[[A / 2, 0], [-[p]x, 0]]`: it acts on the angular part of a motion only,
+/// with `p = m u + w x h` the linear momentum and
+/// `A = [w]x J - J [w]x - ([u]x [h]x + [h]x [u]x) - [L]x`, `L = J w + h x u`. Returned as
+/// `A`'s symmetric part (`Ks + Ks^T - N - N^T` with `K = [w]x J`, `N = h u^T - (u.h) 1`),
+/// its axial vector `-L`, and `p`.
+fn body_coriolis(b: &mut Builder, body: &JointFrameBody, (w, u): (V3, V3)) -> (M3, V3, V3) {
+    let (m, h, j) = (body.mass, body.first_moment, &body.inertia);
+    let cols = [0, 1, 2].map(|c| [j[0][c], j[1][c], j[2][c]]);
+    // k[c] = column c of [w]x J
+    let k = cols.map(|col| b.cross(w, col));
+    let uh = b.dot(u, h);
+    let mut sym = [[b.ar.int(0); 3]; 3];
+    for row in 0..3 {
+        for col in row..3 {
+            let mut t = vec![k[col][row], k[row][col]];
+            let x1 = b.ar.mul(h[row], u[col]);
+            let x2 = b.ar.mul(h[col], u[row]);
+            t.push(b.ar.neg(x1));
+            t.push(b.ar.neg(x2));
+            if row == col {
+                t.push(b.ar.scale(uh, Number::int(2)));
+            }
+            let e = b.ar.sum(&t);
+            let e = b.s(e);
+            sym[row][col] = e;
+            sym[col][row] = e;
+        }
+    }
+    let jw = b.mat_vec(j, w);
+    let hu = b.cross(h, u);
+    let l = b.add3(jw, hu);
+    let axial = l.map(|x| {
+        let x = b.ar.neg(x);
+        b.s(x)
+    });
+    let mu = b.scale3(m, u);
+    let wh = b.cross(w, h);
+    let p = b.add3(mu, wh);
+    (sym, axial, p)
+}
+
+/// The Christoffel-consistent Coriolis matrix by the recursive algorithm of Echeandia and
+/// Wensing ("Numerical methods to compute the Coriolis matrix and Christoffel symbols for
+/// rigid-body systems", J. Comput. Nonlinear Dynam. 2021; Pinocchio's
+/// `computeCoriolisMatrix`), in joint frames: with the composite inertia `I^C_j` and
+/// composite Coriolis factor `B^C_j` (the sum of [`body_coriolis`] over links `j..n`), for
+/// every joint `j` and its ancestors `i <= j`
+/// `C_ij = S_i^T (I^C_j Psidot_j + B^C_j S_j)` and
+/// `C_ji = Psidot_i^T I^C_j S_j + S_i^T (B^C_j)^T S_j`,
+/// each a wrench of joint `j` carried down to frame `i` like the CRBA's `I^C_j S_j`. It is
+/// the same function as the matrix of Christoffel symbols of `M`, in `O(n^2)` temporaries.
+pub(crate) fn coriolis_matrix(
     b: &mut Builder,
     jf: &JointFrames,
+    crba: &Crba,
+    qd: &[Id],
+) -> Vec<Vec<Id>> {
+    let n = jf.rot.len();
+    let zero = b.ar.int(0);
+    let half = Number::ratio(1, 2);
+    let vel = velocities(b, jf, qd);
+    // composite Coriolis factors B^C = [[(S + [alpha]x) / 2, 0], [-[p]x, 0]], tip to base:
+    // X^T B X in the parent's frame is R S R^T - (q r^T + r q^T) + 2 (r.q) 1,
+    // R alpha - r x q, q = R p
+    let mut comp: Vec<(M3, V3, V3)> = (0..n)
+        .map(|k| body_coriolis(b, &jf.bodies[k], vel[k]))
+        .collect();
+    let freeze_all = |b: &mut Builder, (s, al, p): (M3, V3, V3)| {
+        let s = s.map(|row| row.map(|x| b.freeze(x)));
+        (s, b.freeze3(al), b.freeze3(p))
+    };
+    if n > 0 {
+        comp[n - 1] = freeze_all(b, comp[n - 1]);
+    }
+    for i in (1..n).rev() {
+        let (sc, alc, pc) = comp[i];
+        let r = jf.pos[i];
+        let q = jf.rot_vec(b, i, pc);
+        let q = b.freeze3(q);
+        let s1 = jf.rotate_inertia(b, i, &sc);
+        let al1 = jf.rot_vec(b, i, alc);
+        let rq = b.cross(r, q);
+        let rdq = b.dot(r, q);
+        let (sm, alm, pm) = comp[i - 1];
+        let p = b.add3(pm, q);
+        let al = b.add3(alm, al1);
+        let al = b.sub3(al, rq);
+        let mut s = sm;
+        for row in 0..3 {
+            for col in row..3 {
+                let mut t = vec![sm[row][col], s1[row][col]];
+                let x1 = b.ar.mul(q[row], r[col]);
+                let x2 = b.ar.mul(r[row], q[col]);
+                t.push(b.ar.neg(x1));
+                t.push(b.ar.neg(x2));
+                if row == col {
+                    t.push(b.ar.scale(rdq, Number::int(2)));
+                }
+                let e = b.ar.sum(&t);
+                s[row][col] = e;
+                s[col][row] = e;
+            }
+        }
+        comp[i - 1] = freeze_all(b, (s, al, p));
+    }
+
+    let mut c = vec![vec![zero; n]; n];
+    for j in 0..n {
+        let (mc, hc, jc) = crba.composite[j];
+        let (s, al, p) = comp[j];
+        let (a, l) = psidot(b, jf.kinds[j], vel[j]);
+        // f3 = I^C_j Psidot_j + B^C_j S_j (force, moment); n2 = (B^C_j)^T S_j (a moment)
+        let (f3, n3, n2) = match jf.kinds[j] {
+            JointKind::Revolute => {
+                let ja = b.mat_vec(&jc, a);
+                let hl = b.cross(hc, l);
+                let bs = [s[0][2], s[1][2], s[2][2]];
+                let az = [al[1], b.ar.neg(al[0]), zero];
+                let bs = b.add3(bs, az);
+                let bs = bs.map(|x| {
+                    let x = b.ar.scale(x, half);
+                    b.s(x)
+                });
+                let n3 = b.add3(ja, hl);
+                let n3 = b.add3(n3, bs);
+                let ml = b.scale3(mc, l);
+                let ha = b.cross(hc, a);
+                let f3 = b.sub3(ml, ha);
+                let zp = [b.ar.neg(p[1]), p[0], zero];
+                let f3 = b.add3(f3, zp);
+                let bts = [s[2][0], s[2][1], s[2][2]];
+                let za = [b.ar.neg(al[1]), al[0], zero];
+                let n2 = b.add3(bts, za);
+                let n2 = n2.map(|x| {
+                    let x = b.ar.scale(x, half);
+                    b.s(x)
+                });
+                (f3, n3, n2)
+            }
+            JointKind::Prismatic => {
+                let n3 = b.cross(hc, l);
+                let f3 = b.scale3(mc, l);
+                let np1 = b.ar.neg(p[0]);
+                (f3, n3, [p[1], np1, zero])
+            }
+        };
+        let (mut f3, mut n3, mut n2) = (b.freeze3(f3), b.freeze3(n3), b.freeze3(n2));
+        c[j][j] = joint_component(jf.kinds[j], f3, n3);
+        for i in (0..j).rev() {
+            let r = jf.pos[i + 1];
+            let f1 = jf.rot_vec(b, i + 1, f3);
+            let n1 = jf.rot_vec(b, i + 1, n3);
+            let rf = b.cross(r, f1);
+            let n1 = b.add3(n1, rf);
+            let n2r = jf.rot_vec(b, i + 1, n2);
+            f3 = b.freeze3(f1);
+            n3 = b.freeze3(n1);
+            n2 = b.freeze3(n2r);
+            c[i][j] = joint_component(jf.kinds[i], f3, n3);
+            let (fw, nw) = crba.wrenches[j][i];
+            let (ai, li) = psidot(b, jf.kinds[i], vel[i]);
+            let x1 = b.dot(ai, nw);
+            let x2 = b.dot(li, fw);
+            let mut t = vec![x1, x2];
+            if jf.kinds[i] == JointKind::Revolute {
+                t.push(n2[2]);
+            }
+            c[j][i] = b.ar.sum(&t);
+        }
+    }
+    for row in c.iter_mut() {
+        for x in row.iter_mut() {
+            *x = b.s(*x);
+        }
+    }
+    c
+}
+
+/// `G(q)` from the CRBA's composite bodies: joint `i` holds the weight of links `i..n`, whose
+/// moment about frame `i`'s origin is `h^C_i x a_i` and force `m^C_i a_i`, with
+/// `a_i = -g` in frame `i` (Newton-Euler at `qd = qdd = 0`, where every link's wrench is
+/// its weight, summed per composite). One rotated vector per joint, and the composites
+/// are shared with `M`.
+fn gravity(b: &mut Builder, jf: &JointFrames, crba: &Crba, gravity: V3) -> Vec<Id> {
+    let mut a: V3 = gravity.map(|g| {
+        let x = b.ar.neg(g);
+        b.s(x)
+    });
+    let mut out = Vec::with_capacity(jf.rot.len());
+    for (i, &(mc, hc, _)) in crba.composite.iter().enumerate() {
+        let ai = jf.rot_t_vec(b, i, a);
+        a = b.freeze3(ai);
+        let x = match jf.kinds[i] {
+            JointKind::Revolute => {
+                let x1 = b.ar.mul(hc[0], a[1]);
+                let x2 = b.ar.mul(hc[1], a[0]);
+                b.ar.sub(x1, x2)
+            }
+            JointKind::Prismatic => b.ar.mul(mc, a[2]),
+        };
+        out.push(b.s(x));
+    }
+    out
+}
+
+/// The recursive formulation's dynamics: `M` by CRBA, `C` by [`coriolis_matrix`], `G` from
+/// the composite bodies ([`gravity`]), and `tau`, `C qd` and the bias `C qd + G` by
+/// Newton-Euler; the potential energy `P` from the link frames' centres of mass.
+pub(crate) fn dynamics(
+    b: &mut Builder,
+    jf: &JointFrames,
+    crba: Crba,
+    gravity_vector: V3,
+    potential_energy: Id,
     qd: &[Var],
     qdd: &[Var],
-    d: &mut Dynamics,
-) {
+) -> Dynamics {
     let n = jf.rot.len();
     let zero = b.ar.int(0);
     let qd_ids: Vec<Id> = qd.iter().map(|&v| b.ar.var(v)).collect();
     let qdd_ids: Vec<Id> = qdd.iter().map(|&v| b.ar.var(v)).collect();
-    d.inverse_dynamics = rnea(b, jf, d.gravity_vector, &qd_ids, &qdd_ids);
     let zeros = vec![zero; n];
-    d.bias = Some(rnea(b, jf, d.gravity_vector, &qd_ids, &zeros));
+    let coriolis_matrix = coriolis_matrix(b, jf, &crba, &qd_ids);
+    let inverse_dynamics = rnea(b, jf, gravity_vector, &qd_ids, &qdd_ids);
+    let bias = Some(rnea(b, jf, gravity_vector, &qd_ids, &zeros));
     // C qd is the Newton-Euler torque at qdd = 0 without gravity: O(n) temporaries
-    // instead of the n^2 products of the Christoffel matrix
-    d.coriolis_torque = rnea(b, jf, [zero; 3], &qd_ids, &zeros);
+    // instead of the n^2 products of the Coriolis matrix
+    let coriolis_torque = rnea(b, jf, [zero; 3], &qd_ids, &zeros);
+    let gravity = gravity(b, jf, &crba, gravity_vector);
+    Dynamics {
+        mass_matrix: crba.mass_matrix,
+        coriolis_matrix,
+        coriolis_torque,
+        potential_energy,
+        gravity,
+        inverse_dynamics,
+        bias,
+    }
 }
+
+#[cfg(test)]
+#[path = "recursive_tests.rs"]
+mod tests;
