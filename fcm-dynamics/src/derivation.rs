@@ -48,7 +48,8 @@ pub enum Method {
     Recursive,
     /// `Lagrangian` up to 4 joints with at most one constant angle that is not a multiple
     /// of 90 degrees, `Recursive` otherwise (where it gives the smaller code and the faster
-    /// derivation).
+    /// derivation); where that is a chain of at most 4 joints, its `C` is the smaller (in
+    /// multiplications) of the recursive one and the Christoffel symbols of its `M`.
     Auto,
 }
 
@@ -279,7 +280,9 @@ fn derive_within(chain: &Chain, options: &DeriveOptions, max_work: u64) -> (Deri
             let crba = recursive::crba(&mut b, &jf);
             let gravity_vector = b.gravity(chain);
             let pe = lagrangian::potential_energy(&mut b, chain, gravity_vector, &com_world);
-            recursive::dynamics(&mut b, &jf, crba, gravity_vector, pe, &qd, &qdd)
+            let auto = options.method == Method::Auto;
+            let vars = (&q[..], &qd[..], &qdd[..]);
+            recursive::dynamics(&mut b, &jf, crba, gravity_vector, pe, vars, auto)
         }
     };
 

@@ -744,6 +744,38 @@ pub(crate) fn coriolis_matrix(
     c
 }
 
+/// The longest chain for which [`dynamics`] compares the recursive `C` with the Christoffel
+/// symbols' (beyond, the recursive one is the smaller, and the closed form is slow to form).
+pub(crate) const CHRISTOFFEL_MAX_JOINTS: usize = 4;
+
+/// The multiplications of the expressions `m` as one straight-line program with every
+/// distinct node computed once: `k - 1` per product of `k` factors (powers by repeated
+/// multiplication), one more for a coefficient other than `+-1`, one per scaled term of a
+/// sum. An estimate of the generated code's count, for choosing between two forms.
+pub(crate) fn multiplications(ar: &fcm_symbolic::Arena, m: &[Vec<Id>]) -> usize {
+    use fcm_symbolic::Node;
+    let mut seen = std::collections::HashSet::new();
+    let mut stack: Vec<Id> = m.iter().flatten().copied().collect();
+    let mut count = 0;
+    let unit = |c: &Number| *c == Number::ONE || *c == Number::MINUS_ONE;
+    while let Some(id) = stack.pop() {
+        if !seen.insert(id) {
+            continue;
+        }
+        let node = ar.node(id);
+        match node {
+            Node::Product(c, f) => {
+                let factors: usize = f.iter().map(|&(_, e)| e.unsigned_abs() as usize).sum();
+                count += factors.saturating_sub(1) + usize::from(!unit(c));
+            }
+            Node::Sum(_, t) => count += t.iter().filter(|(_, c)| !unit(c)).count(),
+            _ => {}
+        }
+        stack.extend(node.children());
+    }
+    count
+}
+
 /// `G(q)` from the CRBA's composite bodies: joint `i` holds the weight of links `i..n`, whose
 /// moment about frame `i`'s origin is `h^C_i x a_i` and force `m^C_i a_i`, with
 /// `a_i = -g` in frame `i` (Newton-Euler at `qd = qdd = 0`, where every link's wrench is
@@ -774,21 +806,34 @@ fn gravity(b: &mut Builder, jf: &JointFrames, crba: &Crba, gravity: V3) -> Vec<I
 /// The recursive formulation's dynamics: `M` by CRBA, `C` by [`coriolis_matrix`], `G` from
 /// the composite bodies ([`gravity`]), and `tau`, `C qd` and the bias `C qd + G` by
 /// Newton-Euler; the potential energy `P` from the link frames' centres of mass.
+///
+/// With `smaller_coriolis` (the choice of [`Method::Auto`](crate::Method::Auto)), chains of at
+/// most [`CHRISTOFFEL_MAX_JOINTS`] joints also form `C` from the Christoffel symbols of
+/// `M` and keep whichever of the two has fewer multiplications ([`multiplications`]):
+/// for short chains with right angles the closed form can be the smaller, and it is cheap
+/// to form there.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn dynamics(
     b: &mut Builder,
     jf: &JointFrames,
     crba: Crba,
     gravity_vector: V3,
     potential_energy: Id,
-    qd: &[Var],
-    qdd: &[Var],
+    (q, qd, qdd): (&[Var], &[Var], &[Var]),
+    smaller_coriolis: bool,
 ) -> Dynamics {
     let n = jf.rot.len();
     let zero = b.ar.int(0);
     let qd_ids: Vec<Id> = qd.iter().map(|&v| b.ar.var(v)).collect();
     let qdd_ids: Vec<Id> = qdd.iter().map(|&v| b.ar.var(v)).collect();
     let zeros = vec![zero; n];
-    let coriolis_matrix = coriolis_matrix(b, jf, &crba, &qd_ids);
+    let mut coriolis_matrix = coriolis_matrix(b, jf, &crba, &qd_ids);
+    if smaller_coriolis && n <= CHRISTOFFEL_MAX_JOINTS {
+        let closed = crate::lagrangian::christoffel(b, &crba.mass_matrix, q, qd);
+        if multiplications(&b.ar, &closed) < multiplications(&b.ar, &coriolis_matrix) {
+            coriolis_matrix = closed;
+        }
+    }
     let inverse_dynamics = rnea(b, jf, gravity_vector, &qd_ids, &qdd_ids);
     let bias = Some(rnea(b, jf, gravity_vector, &qd_ids, &zeros));
     // C qd is the Newton-Euler torque at qdd = 0 without gravity: O(n) temporaries
