@@ -44,12 +44,14 @@ pub enum Method {
     Lagrangian,
     /// Composite-rigid-body `M`, recursive Newton-Euler `tau`, the recursive
     /// (Christoffel-consistent) `C` and `G` from the composite bodies, over symbols, every
-    /// intermediate quantity a shared temporary: for long chains.
+    /// intermediate quantity a shared temporary: for long chains. Chains of at most 4
+    /// joints, or at most 7 with right angles only, keep the smaller (in multiplications)
+    /// of the recursive `C` and `G` and the closed forms (Christoffel symbols of `M`,
+    /// `dP/dq`).
     Recursive,
     /// `Lagrangian` up to 4 joints with at most one constant angle that is not a multiple
     /// of 90 degrees, `Recursive` otherwise (where it gives the smaller code and the faster
-    /// derivation); where that is a chain of at most 4 joints, its `C` is the smaller (in
-    /// multiplications) of the recursive one and the Christoffel symbols of its `M`.
+    /// derivation).
     Auto,
 }
 
@@ -280,9 +282,9 @@ fn derive_within(chain: &Chain, options: &DeriveOptions, max_work: u64) -> (Deri
             let crba = recursive::crba(&mut b, &jf);
             let gravity_vector = b.gravity(chain);
             let pe = lagrangian::potential_energy(&mut b, chain, gravity_vector, &com_world);
-            let auto = options.method == Method::Auto;
+            let compare = recursive::compare_closed_forms(chain);
             let vars = (&q[..], &qd[..], &qdd[..]);
-            recursive::dynamics(&mut b, &jf, crba, gravity_vector, pe, vars, auto)
+            recursive::dynamics(&mut b, &jf, crba, gravity_vector, pe, vars, compare)
         }
     };
 

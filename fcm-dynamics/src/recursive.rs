@@ -744,9 +744,14 @@ pub(crate) fn coriolis_matrix(
     c
 }
 
-/// The longest chain for which [`dynamics`] compares the recursive `C` with the Christoffel
-/// symbols' (beyond, the recursive one is the smaller, and the closed form is slow to form).
-pub(crate) const CHRISTOFFEL_MAX_JOINTS: usize = 4;
+/// Whether the recursive formulation also forms the closed forms of `C` (Christoffel
+/// symbols of `M`) and `G` (`dP/dq`), to keep the smaller: where they are cheap to form, up to 4 joints, or up to 7 joints with every
+/// constant rotation a multiple of 90 degrees. Beyond, the recursive forms are the smaller
+/// by far (8 joints with right angles: `C` 1,500 multiplications against 4,300; 6 with
+/// generic URDF rotations: 1,900 against 11,400) and the closed forms slow to derive.
+pub(crate) fn compare_closed_forms(chain: &Chain) -> bool {
+    chain.dof() <= 4 || (chain.dof() <= 7 && chain.oblique_angles() == 0)
+}
 
 /// The multiplications of the expressions `m` as one straight-line program with every
 /// distinct node computed once: `k - 1` per product of `k` factors (powers by repeated
@@ -807,11 +812,11 @@ fn gravity(b: &mut Builder, jf: &JointFrames, crba: &Crba, gravity: V3) -> Vec<I
 /// the composite bodies ([`gravity`]), and `tau`, `C qd` and the bias `C qd + G` by
 /// Newton-Euler; the potential energy `P` from the link frames' centres of mass.
 ///
-/// With `smaller_coriolis` (the choice of [`Method::Auto`](crate::Method::Auto)), chains of at
-/// most [`CHRISTOFFEL_MAX_JOINTS`] joints also form `C` from the Christoffel symbols of
-/// `M` and keep whichever of the two has fewer multiplications ([`multiplications`]):
-/// for short chains with right angles the closed form can be the smaller, and it is cheap
-/// to form there.
+/// With `closed_forms_if_smaller` (where they are cheap to form, see
+/// [`compare_closed_forms`]), `C` is also formed from the
+/// Christoffel symbols of `M` and `G` as `dP/dq`, and of each pair the form with fewer
+/// multiplications ([`multiplications`]) is kept: with right angles the closed forms can be
+/// the smaller (the PUMA 560's `C`: 411 against 531).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn dynamics(
     b: &mut Builder,
@@ -820,7 +825,7 @@ pub(crate) fn dynamics(
     gravity_vector: V3,
     potential_energy: Id,
     (q, qd, qdd): (&[Var], &[Var], &[Var]),
-    smaller_coriolis: bool,
+    closed_forms_if_smaller: bool,
 ) -> Dynamics {
     let n = jf.rot.len();
     let zero = b.ar.int(0);
@@ -828,7 +833,7 @@ pub(crate) fn dynamics(
     let qdd_ids: Vec<Id> = qdd.iter().map(|&v| b.ar.var(v)).collect();
     let zeros = vec![zero; n];
     let mut coriolis_matrix = coriolis_matrix(b, jf, &crba, &qd_ids);
-    if smaller_coriolis && n <= CHRISTOFFEL_MAX_JOINTS {
+    if closed_forms_if_smaller {
         let closed = crate::lagrangian::christoffel(b, &crba.mass_matrix, q, qd);
         if multiplications(&b.ar, &closed) < multiplications(&b.ar, &coriolis_matrix) {
             coriolis_matrix = closed;
@@ -839,7 +844,21 @@ pub(crate) fn dynamics(
     // C qd is the Newton-Euler torque at qdd = 0 without gravity: O(n) temporaries
     // instead of the n^2 products of the Coriolis matrix
     let coriolis_torque = rnea(b, jf, [zero; 3], &qd_ids, &zeros);
-    let gravity = gravity(b, jf, &crba, gravity_vector);
+    let mut gravity = gravity(b, jf, &crba, gravity_vector);
+    if closed_forms_if_smaller {
+        let closed: Vec<Id> = q
+            .iter()
+            .map(|&qk| {
+                let d = b.ar.diff(potential_energy, qk);
+                b.s(d)
+            })
+            .collect();
+        if multiplications(&b.ar, std::slice::from_ref(&closed))
+            < multiplications(&b.ar, std::slice::from_ref(&gravity))
+        {
+            gravity = closed;
+        }
+    }
     Dynamics {
         mass_matrix: crba.mass_matrix,
         coriolis_matrix,
