@@ -295,7 +295,7 @@ fn import_and_export_round_trip_on_the_command_line() {
     let b = parse(&fcm(&["eval", "--model", toml_s, "--q", q, "--json"]));
     let (ma, mb) = (a["M"].to_string(), b["M"].to_string());
     let flat = |s: &str| -> Vec<f64> {
-        s.split(|c: char| c == ',' || c == '[' || c == ']')
+        s.split([',', '[', ']'])
             .filter_map(|x| x.trim().parse().ok())
             .collect()
     };

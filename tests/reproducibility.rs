@@ -272,13 +272,16 @@ fn copy_tree(from: &Path, to: &Path) {
 #[test]
 fn build_script_reruns_when_the_generator_changes() {
     let ws = scratch("generator-copy");
-    const CRATES: [&str; 6] = [
+    // fcm-reference only as fcm-dynamics' dev-dependency (its manifest must resolve; the
+    // build of fcm-runtime does not compile it)
+    const CRATES: [&str; 7] = [
         "fcm-number",
         "fcm-model",
         "fcm-symbolic",
         "fcm-dynamics",
         "fcm-codegen",
         "fcm-runtime",
+        "fcm-reference",
     ];
     for krate in CRATES {
         copy_tree(&root().join(krate), &ws.join(krate));

@@ -118,7 +118,7 @@ fn check(
     }
     for (key, err) in worst {
         eprintln!("{} {who:>10} {key:>20}: {err:.1e}", fx.name);
-        if !(err <= TOL) {
+        if err.is_nan() || err > TOL {
             failures.push(format!("{} {who} {key}: {err:e} > {TOL:e}", fx.name));
         }
     }
