@@ -196,20 +196,20 @@ macro_rules! generated_values {
     };
 }
 
+/// The run-time derivation and `fcm-reference` of `fx`'s chain against Pinocchio.
+fn check_derivation_and_reference(fx: &Fixture, failures: &mut Vec<String>) {
+    let d = derive(&fx.chain, &DeriveOptions::default());
+    check(fx, "derivation", |s| derivation_values(&d, s), failures);
+    let r = reference::RefModel::new(&fx.chain);
+    check(fx, "reference", |s| reference_values(&r, s), failures);
+}
+
 #[test]
 fn ur5_agrees_with_pinocchio() {
     let fx = fixture("ur5.json");
     let mut failures = Vec::new();
     check(&fx, "generated", generated_values!(ur5), &mut failures);
-    let d = derive(&fx.chain, &DeriveOptions::default());
-    check(
-        &fx,
-        "derivation",
-        |s| derivation_values(&d, s),
-        &mut failures,
-    );
-    let r = reference::RefModel::new(&fx.chain);
-    check(&fx, "reference", |s| reference_values(&r, s), &mut failures);
+    check_derivation_and_reference(&fx, &mut failures);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
@@ -218,15 +218,7 @@ fn mixed_tree_agrees_with_pinocchio() {
     let fx = fixture("mixed.json");
     let mut failures = Vec::new();
     check(&fx, "generated", generated_values!(mixed), &mut failures);
-    let d = derive(&fx.chain, &DeriveOptions::default());
-    check(
-        &fx,
-        "derivation",
-        |s| derivation_values(&d, s),
-        &mut failures,
-    );
-    let r = reference::RefModel::new(&fx.chain);
-    check(&fx, "reference", |s| reference_values(&r, s), &mut failures);
+    check_derivation_and_reference(&fx, &mut failures);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
@@ -234,15 +226,7 @@ fn mixed_tree_agrees_with_pinocchio() {
 fn panda_with_locked_fingers_agrees_with_pinocchio() {
     let fx = fixture("panda.json");
     let mut failures = Vec::new();
-    let d = derive(&fx.chain, &DeriveOptions::default());
-    check(
-        &fx,
-        "derivation",
-        |s| derivation_values(&d, s),
-        &mut failures,
-    );
-    let r = reference::RefModel::new(&fx.chain);
-    check(&fx, "reference", |s| reference_values(&r, s), &mut failures);
+    check_derivation_and_reference(&fx, &mut failures);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 

@@ -280,6 +280,29 @@ pub struct ModelWarning {
     pub source_text: Option<String>,
 }
 
+impl ModelWarning {
+    /// A warning at the byte range `span` of `text` (the contents of `file`), located as
+    /// [`ModelError::at`] locates errors.
+    pub fn at(
+        file: &str,
+        text: &str,
+        span: Range<usize>,
+        field: &str,
+        message: impl Into<String>,
+    ) -> ModelWarning {
+        let (line, column, source_text) = locate(text, span.start);
+        ModelWarning {
+            file: file.to_string(),
+            line,
+            column,
+            span: Some(span),
+            field: field.to_string(),
+            message: message.into(),
+            source_text: Some(source_text),
+        }
+    }
+}
+
 impl fmt::Display for ModelError {
     /// Rendered like a compiler diagnostic ([`crate::render_error`], without its final
     /// newline): the reason, `--> file:line:column`, the offending line with a caret span
@@ -527,16 +550,8 @@ impl Loader<'_> {
     }
 
     fn warn(&mut self, span: Range<usize>, field: &str, message: impl Into<String>) {
-        let (line, column, text) = locate(self.src, span.start);
-        self.warnings.push(ModelWarning {
-            file: self.file.to_string(),
-            line,
-            column,
-            span: Some(span),
-            field: field.to_string(),
-            message: message.into(),
-            source_text: Some(text),
-        });
+        let w = ModelWarning::at(self.file, self.src, span, field, message);
+        self.warnings.push(w);
     }
 
     // ---- structure -------------------------------------------------------------------

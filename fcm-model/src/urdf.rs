@@ -187,16 +187,8 @@ impl Reader<'_> {
     }
 
     fn warn(&mut self, span: Range<usize>, field: &str, message: impl Into<String>) {
-        let (line, column, text) = locate(self.src, span.start);
-        self.warnings.push(ModelWarning {
-            file: self.file.to_string(),
-            line,
-            column,
-            span: Some(span),
-            field: field.to_string(),
-            message: message.into(),
-            source_text: Some(text),
-        });
+        let w = ModelWarning::at(self.file, self.src, span, field, message);
+        self.warnings.push(w);
     }
 
     /// The span of an element's start tag name (where a caret points).
