@@ -152,7 +152,7 @@ macro_rules! crosscheck {
                 fcm_dynamics::OUTPUTS
                     .iter()
                     .flat_map(|o| {
-                        generated::evaluate(o.name, &q, &qd, &qdd, &f, &forces)
+                        generated::evaluate(o.name, &q, &qd, &qdd, &cast(&s.tau()), &f, &forces)
                             .unwrap_or_else(|| panic!("{NAME} has no function `{}`", o.name))
                     })
                     .collect()
@@ -167,6 +167,8 @@ macro_rules! crosscheck {
                 let g = reference::gravity(r, &s.q);
                 let bias = reference::rnea(r, &s.q, &s.qd, &[0.0; N]);
                 let jac = reference::tool_jacobian(r, &s.q);
+                // by dual numbers on the Lagrangian form
+                let derivatives = reference::inverse_dynamics_derivatives(r, &s.q, &s.qd, &s.qdd);
                 let mut out = Vec::new();
                 for o in fcm_dynamics::OUTPUTS {
                     let parts = match o.name {
@@ -184,6 +186,22 @@ macro_rules! crosscheck {
                         "mass_matrix_and_bias" => vec![dmatrix_rows(&m), bias.as_slice().to_vec()],
                         "inverse_dynamics" => {
                             vec![reference::rnea(r, &s.q, &s.qd, &s.qdd).as_slice().to_vec()]
+                        }
+                        "dtau_dq" => vec![dmatrix_rows(&derivatives.0)],
+                        "dtau_dqd" => vec![dmatrix_rows(&derivatives.1)],
+                        "inverse_dynamics_derivatives" => vec![
+                            reference::rnea(r, &s.q, &s.qd, &s.qdd).as_slice().to_vec(),
+                            dmatrix_rows(&derivatives.0),
+                            dmatrix_rows(&derivatives.1),
+                        ],
+                        "forward_dynamics" => {
+                            vec![reference::forward_dynamics(r, &s.q, &s.qd, &s.tau()).as_slice().to_vec()]
+                        }
+                        "mass_matrix_inverse" => {
+                            vec![dmatrix_rows(&m.clone().cholesky().expect("M positive definite").inverse())]
+                        }
+                        "tool_jacobian_dot_qd" => {
+                            vec![reference::tool_jacobian_dot_qd(r, &s.q, &s.qd).as_slice().to_vec()]
                         }
                         "tool_position" => vec![reference::tool_position(r, &s.q).as_slice().to_vec()],
                         "tool_axis" => vec![reference::tool_axis(r, &s.q).as_slice().to_vec()],

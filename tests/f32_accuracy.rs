@@ -127,7 +127,7 @@ macro_rules! accuracy {
                 fcm_dynamics::OUTPUTS
                     .iter()
                     .map(|o| {
-                        let parts = generated::evaluate(o.name, &q, &qd, &qdd, &f, &lf)
+                        let parts = generated::evaluate(o.name, &q, &qd, &qdd, &cast(&s.tau()), &f, &lf)
                             .unwrap_or_else(|| panic!("no generated function `{}`", o.name));
                         (o.name, parts.concat())
                     })

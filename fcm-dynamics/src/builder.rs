@@ -89,6 +89,15 @@ impl Builder {
         self.simp.freeze(&mut self.ar, id)
     }
 
+    /// [`Builder::freeze`], also for a single power such as a reciprocal
+    /// ([`Simplifier::freeze_power`]).
+    pub(crate) fn freeze_power(&mut self, id: Id) -> Id {
+        if self.exhausted {
+            return self.ar.int(0);
+        }
+        self.simp.freeze_power(&mut self.ar, id)
+    }
+
     /// [`Builder::freeze`] of each component.
     pub(crate) fn freeze3(&mut self, v: V3) -> V3 {
         v.map(|x| self.freeze(x))

@@ -17,13 +17,15 @@
 //! canonical order of terms in the results, so the steps must keep their order (the
 //! snapshots of the equations and of the generated code check it).
 
+use std::collections::HashMap;
+
 use fcm_model::{Chain, Model, ModelError};
 use fcm_symbolic::{Arena, Id, Number, Var, VarKind};
 
 use crate::base::BaseParameters;
 use crate::builder::Builder;
 use crate::lagrangian::Dynamics;
-use crate::{kinematics, lagrangian, recursive, tool};
+use crate::{derivatives, kinematics, lagrangian, recursive, tool};
 
 /// How the derivation treats numeric model parameters.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -149,6 +151,8 @@ pub struct Symbols {
     pub qd: Vec<Var>,
     /// Joint accelerations `qdd1..qddn`.
     pub qdd: Vec<Var>,
+    /// Joint torques `tau1..taun`, the input of forward dynamics.
+    pub tau: Vec<Var>,
     /// The force `fx, fy, fz` (base frame) applied at the tool point.
     pub force: [Var; 3],
     /// Per link `k`, a force `fkx, fky, fkz` (base frame) applied at its centre of mass.
@@ -183,12 +187,23 @@ pub struct Derivation {
     pub potential_energy: Id,
     /// `tau = M(q) qdd + C(q, qd) qd + G(q)`.
     pub inverse_dynamics: Vec<Id>,
+    /// `d tau_i / d q_j`, n x n, a function of `(q, qd, qdd)`.
+    pub dtau_dq: Vec<Vec<Id>>,
+    /// `d tau_i / d qd_j`, n x n, a function of `(q, qd)`: `2 C(q, qd)`.
+    pub dtau_dqd: Vec<Vec<Id>>,
+    /// Forward dynamics `qdd = M^-1 (tau - C qd - G)` of the symbols [`Symbols::tau`],
+    /// by a straight-line `L^T D L` factorisation of `M`.
+    pub forward_dynamics: Vec<Id>,
+    /// `M(q)^-1`, n x n, exactly symmetric.
+    pub mass_matrix_inverse: Vec<Vec<Id>>,
     /// Tool point in the base frame.
     pub tool_position: [Id; 3],
     /// Tool axis (unit) in the base frame.
     pub tool_axis: [Id; 3],
     /// Linear Jacobian of the tool point, 3 x n.
     pub tool_jacobian: Vec<Vec<Id>>,
+    /// `Jdot(q, qd) qd`: the tool point's acceleration at `qdd = 0`.
+    pub tool_jacobian_dot_qd: [Id; 3],
     /// Joint torques `J^T f` of the force `f` at the tool point.
     pub tool_force_torque: Vec<Id>,
     /// Joint torques `sum_k Jv_k^T f_k` of one force per link at its centre of mass.
@@ -270,6 +285,9 @@ fn derive_within(chain: &Chain, options: &DeriveOptions, max_work: u64) -> (Deri
         .map(|i| b.ar.symbol(&format!("qdd{i}"), VarKind::Rate))
         .collect();
     let force = ["fx", "fy", "fz"].map(|s| b.ar.symbol(s, VarKind::Rate));
+    let tau: Vec<Var> = (1..=n)
+        .map(|i| b.ar.symbol(&format!("tau{i}"), VarKind::Rate))
+        .collect();
 
     let zero = b.ar.int(0);
     let lagrangian = options.method.resolve(chain) == Method::Lagrangian;
@@ -378,6 +396,65 @@ fn derive_within(chain: &Chain, options: &DeriveOptions, max_work: u64) -> (Deri
         b.s(t)
     };
 
+    // ---- derivatives, forward dynamics, M^-1, Jdot qd (last, and making only their own
+    // nodes temporaries: how everything above is generated stays as it was)
+    let mut memo = HashMap::new();
+    let fresh = derivatives::Fresh::now(&b);
+    let dtau_dq = derivatives::jacobian(&mut b, fresh, &dynamics.inverse_dynamics, &q, &mut memo);
+    // tau's only velocity terms are C(q, qd) qd = sum_jk Gamma_ijk qd_j qd_k with Christoffel
+    // symbols symmetric in (j, k), so d tau_i / d qd_j = 2 sum_k Gamma_ijk qd_k = 2 C_ij: no
+    // second pass, and the recursive C where it is the smaller
+    let two = b.ar.int(2);
+    let dtau_dqd: Vec<Vec<Id>> = dynamics
+        .coriolis_matrix
+        .iter()
+        .map(|row| {
+            row.iter()
+                .map(|&c| {
+                    let e = b.ar.mul(two, c);
+                    b.s(e)
+                })
+                .collect()
+        })
+        .collect();
+    let (l, inv_d) = derivatives::ltdl(&mut b, fresh, &dynamics.mass_matrix);
+    let rhs: Vec<Id> = (0..n)
+        .map(|i| {
+            let t = b.ar.var(tau[i]);
+            b.ar.sub(t, bias[i])
+        })
+        .collect();
+    let forward_dynamics = derivatives::ltdl_solve(&mut b, fresh, &l, &inv_d, &rhs);
+    let mass_matrix_inverse = derivatives::ltdl_inverse(&mut b, fresh, &l, &inv_d);
+    let tool_jacobian_dot_qd = {
+        let v: Vec<Id> = at_tool
+            .jacobian
+            .iter()
+            .map(|row| {
+                let terms: Vec<Id> = row
+                    .iter()
+                    .zip(&qd_ids)
+                    .map(|(&j, &w)| b.ar.mul(j, w))
+                    .collect();
+                b.ar.sum(&terms)
+            })
+            .collect();
+        let dv = derivatives::jacobian(&mut b, fresh, &v, &q, &mut memo);
+        let rows: Vec<Id> = dv
+            .iter()
+            .map(|row| {
+                let terms: Vec<Id> = row
+                    .iter()
+                    .zip(&qd_ids)
+                    .map(|(&d, &w)| b.ar.mul(d, w))
+                    .collect();
+                let s = b.ar.sum(&terms);
+                b.s(s)
+            })
+            .collect();
+        [rows[0], rows[1], rows[2]]
+    };
+
     let exhausted = b.exhausted;
     let values = chain.standard_parameters();
     let standard_parameters: Vec<(Var, Number)> = chain
@@ -395,6 +472,7 @@ fn derive_within(chain: &Chain, options: &DeriveOptions, max_work: u64) -> (Deri
             q,
             qd,
             qdd,
+            tau,
             force,
             link_forces,
             parameters: b.params,
@@ -409,9 +487,14 @@ fn derive_within(chain: &Chain, options: &DeriveOptions, max_work: u64) -> (Deri
         bias,
         potential_energy: dynamics.potential_energy,
         inverse_dynamics: dynamics.inverse_dynamics,
+        dtau_dq,
+        dtau_dqd,
+        forward_dynamics,
+        mass_matrix_inverse,
         tool_position: at_tool.position,
         tool_axis: at_tool.axis,
         tool_jacobian: at_tool.jacobian,
+        tool_jacobian_dot_qd,
         tool_force_torque: at_tool.force_torque,
         com_force_torque,
         kinetic_energy,
@@ -557,6 +640,36 @@ impl Derivation {
         f: &[f64; 3],
         link_forces: &[[f64; 3]],
     ) -> Vec<f64> {
+        self.evaluate_all(roots, q, qd, qdd, &[], f, link_forces)
+    }
+
+    /// [`Derivation::evaluate`] with joint torques `tau` (the input of
+    /// [`Derivation::forward_dynamics`]; N m, or N for prismatic joints).
+    pub fn evaluate_with_torques(
+        &self,
+        roots: &[Id],
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        f: &[f64; 3],
+    ) -> Vec<f64> {
+        self.evaluate_all(roots, q, qd, &[], tau, f, &[])
+    }
+
+    /// Evaluates expressions at every input at once: positions, rates, accelerations,
+    /// torques, the tool force and the per-link forces (an empty slice for inputs that the
+    /// expressions do not use; their symbols then evaluate to NaN).
+    #[allow(clippy::too_many_arguments)]
+    pub fn evaluate_all(
+        &self,
+        roots: &[Id],
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        tau: &[f64],
+        f: &[f64; 3],
+        link_forces: &[[f64; 3]],
+    ) -> Vec<f64> {
         let s = &self.symbols;
         let at = |v: &[f64], i: usize| v.get(i).copied().unwrap_or(f64::NAN);
         let value = |v: Var| -> f64 {
@@ -568,6 +681,9 @@ impl Derivation {
             }
             if let Some(i) = s.qdd.iter().position(|&w| w == v) {
                 return at(qdd, i);
+            }
+            if let Some(i) = s.tau.iter().position(|&w| w == v) {
+                return at(tau, i);
             }
             if let Some(i) = s.force.iter().position(|&w| w == v) {
                 return f[i];

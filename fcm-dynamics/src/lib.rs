@@ -16,6 +16,7 @@
 mod base;
 mod builder;
 mod derivation;
+mod derivatives;
 mod kinematics;
 mod kinetic_energy;
 mod lagrangian;

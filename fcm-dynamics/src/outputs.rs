@@ -23,6 +23,8 @@ pub enum Input {
     Qd,
     /// Joint accelerations `qdd`.
     Qdd,
+    /// Joint torques `tau` (forward dynamics' input).
+    Tau,
     /// One force at the tool point, base frame.
     ToolForce,
     /// One force per link at its centre of mass, base frame.
@@ -38,6 +40,7 @@ impl Input {
             Input::Q => "q",
             Input::Qd => "qd",
             Input::Qdd => "qdd",
+            Input::Tau => "tau",
             Input::ToolForce | Input::LinkForces => "f",
             Input::Parameters => "pi",
         }
@@ -49,6 +52,9 @@ impl Input {
             Input::Q => "joint positions, base to tip: rad (revolute) or m (prismatic)",
             Input::Qd => "joint velocities: rad/s or m/s",
             Input::Qdd => "joint accelerations: rad/s^2 or m/s^2",
+            Input::Tau => {
+                "joint torques (forces for prismatic joints), external ones included: N m or N"
+            }
             Input::ToolForce => "force `[fx, fy, fz]` at the tool point, base frame, N",
             Input::LinkForces => {
                 "`f[k] = [fx, fy, fz]`, the force at link `k`'s centre of mass (base frame, N)"
@@ -60,7 +66,7 @@ impl Input {
     /// Its shape.
     pub fn shape(self) -> Shape {
         match self {
-            Input::Q | Input::Qd | Input::Qdd => Shape::Vector(Dim::Joints),
+            Input::Q | Input::Qd | Input::Qdd | Input::Tau => Shape::Vector(Dim::Joints),
             Input::ToolForce => Shape::Vector(Dim::Three),
             Input::LinkForces => Shape::Matrix(Dim::Joints, Dim::Three),
             Input::Parameters => Shape::Vector(Dim::Parameters),
@@ -74,6 +80,7 @@ impl Input {
             Input::Q => s.q.clone(),
             Input::Qd => s.qd.clone(),
             Input::Qdd => s.qdd.clone(),
+            Input::Tau => s.tau.clone(),
             Input::ToolForce => s.force.to_vec(),
             Input::LinkForces => s.link_forces.iter().flatten().copied().collect(),
             Input::Parameters => s.standard_parameters.iter().map(|&(v, _)| v).collect(),
@@ -240,6 +247,15 @@ const TORQUES: Part = Part {
     units: "N m (N for prismatic joints)",
 };
 
+const DTAU_DQ: Part = Part {
+    shape: SQUARE,
+    units: "N m/rad (N/m, N/rad and N m/m where prismatic joints are involved)",
+};
+const DTAU_DQD: Part = Part {
+    shape: SQUARE,
+    units: "N m s/rad (N s/m, N s/rad and N m s/m where prismatic joints are involved)",
+};
+
 /// Every output quantity, in the order of the generated module.
 pub const OUTPUTS: &[Output] = &[
     Output {
@@ -371,6 +387,73 @@ pub const OUTPUTS: &[Output] = &[
         values: |d| d.inverse_dynamics.clone(),
     },
     Output {
+        name: "dtau_dq",
+        doc: "`d tau / d q` of the inverse dynamics, n x n (row `i` is `tau_i`, column `j` \
+              the variable `q_j`): forward-mode derivatives of the expressions of `tau`, \
+              sharing their subexpressions.",
+        inputs: &[Input::Q, Input::Qd, Input::Qdd],
+        result: &[DTAU_DQ],
+        eval_key: Some("dtau_dq"),
+        printing: None,
+        values: |d| flat(&d.dtau_dq),
+    },
+    Output {
+        name: "dtau_dqd",
+        doc: "`d tau / d qd` of the inverse dynamics, n x n (row `i` is `tau_i`, column `j` \
+              the variable `qd_j`): `2 C(q, qd)`, since the velocity terms `C qd` are \
+              quadratic in `qd` with Christoffel symbols symmetric in their last two \
+              indices. (`d tau / d qdd` is `M`.)",
+        inputs: &[Input::Q, Input::Qd],
+        result: &[DTAU_DQD],
+        eval_key: Some("dtau_dqd"),
+        printing: None,
+        values: |d| flat(&d.dtau_dqd),
+    },
+    Output {
+        name: "inverse_dynamics_derivatives",
+        doc: "`(tau, d tau / d q, d tau / d qd)` in one call, sharing subexpressions: what \
+              the derivatives of forward dynamics (`-M^-1` times these at `qdd`) and \
+              trajectory optimisation need.",
+        inputs: &[Input::Q, Input::Qd, Input::Qdd],
+        result: &[TORQUES, DTAU_DQ, DTAU_DQD],
+        eval_key: None,
+        printing: None,
+        values: |d| {
+            let mut v = d.inverse_dynamics.clone();
+            v.extend(flat(&d.dtau_dq));
+            v.extend(flat(&d.dtau_dqd));
+            v
+        },
+    },
+    Output {
+        name: "forward_dynamics",
+        doc: "Forward dynamics `qdd = M(q)^-1 (tau - C(q, qd) qd - G(q))`, straight-line: \
+              `M = L^T D L` factored from the tip (Featherstone's LTDL; structurally zero \
+              entries of `M` cost nothing), no square roots, one division per joint. Not \
+              finite where `M` is singular, which it is not for a valid model.",
+        inputs: &[Input::Q, Input::Qd, Input::Tau],
+        result: &[Part {
+            shape: JOINTS,
+            units: "rad/s^2 (m/s^2 for prismatic joints)",
+        }],
+        eval_key: Some("qdd"),
+        printing: None,
+        values: |d| d.forward_dynamics.clone(),
+    },
+    Output {
+        name: "mass_matrix_inverse",
+        doc: "`M(q)^-1` from the same `L^T D L` factors as `forward_dynamics`, exactly \
+              symmetric: `d qdd / d tau`.",
+        inputs: &[Input::Q],
+        result: &[Part {
+            shape: SQUARE,
+            units: "1/(kg m^2) (1/kg in prismatic rows and columns)",
+        }],
+        eval_key: None,
+        printing: None,
+        values: |d| flat(&d.mass_matrix_inverse),
+    },
+    Output {
         name: "tool_position",
         doc: "Position of the tool point in the base frame.",
         inputs: &[Input::Q],
@@ -420,6 +503,19 @@ pub const OUTPUTS: &[Output] = &[
             latex: "J(q)",
         }),
         values: |d| flat(&d.tool_jacobian),
+    },
+    Output {
+        name: "tool_jacobian_dot_qd",
+        doc: "`Jdot(q, qd) qd`, the tool point's acceleration when `qdd = 0` (base frame): \
+              task-space control sets `J qdd = a_desired - Jdot qd`.",
+        inputs: &[Input::Q, Input::Qd],
+        result: &[Part {
+            shape: POINT,
+            units: "m/s^2",
+        }],
+        eval_key: Some("tool_jacobian_dot_qd"),
+        printing: None,
+        values: |d| d.tool_jacobian_dot_qd.to_vec(),
     },
     Output {
         name: "tool_force_torque",

@@ -10,7 +10,7 @@ use nalgebra::DMatrix;
 use std::ops::{Add, Mul, Neg, Sub};
 
 /// The arithmetic the Jacobian-form mass matrix needs.
-trait Scalar:
+pub(crate) trait Scalar:
     Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Neg<Output = Self>
 {
     fn constant(x: f64) -> Self;
@@ -30,84 +30,74 @@ impl Scalar for f64 {
     }
 }
 
-/// A dual number `re + du eps`, `eps^2 = 0`.
+/// A dual number `re + du eps`, `eps^2 = 0`, over any [`Scalar`]: `Dual<f64>` carries first
+/// derivatives, `Dual<Dual<f64>>` second ones.
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Dual {
-    re: f64,
-    du: f64,
+pub(crate) struct Dual<T> {
+    pub(crate) re: T,
+    pub(crate) du: T,
 }
 
-impl Add for Dual {
-    type Output = Dual;
-    fn add(self, o: Dual) -> Dual {
-        Dual {
-            re: self.re + o.re,
-            du: self.du + o.du,
-        }
+impl<T: Scalar> Dual<T> {
+    /// `re + du eps`.
+    pub(crate) fn new(re: T, du: T) -> Dual<T> {
+        Dual { re, du }
     }
 }
 
-impl Sub for Dual {
-    type Output = Dual;
-    fn sub(self, o: Dual) -> Dual {
-        Dual {
-            re: self.re - o.re,
-            du: self.du - o.du,
-        }
+impl<T: Scalar> Add for Dual<T> {
+    type Output = Dual<T>;
+    fn add(self, o: Dual<T>) -> Dual<T> {
+        Dual::new(self.re + o.re, self.du + o.du)
     }
 }
 
-impl Mul for Dual {
-    type Output = Dual;
-    fn mul(self, o: Dual) -> Dual {
-        Dual {
-            re: self.re * o.re,
-            du: self.re * o.du + self.du * o.re,
-        }
+impl<T: Scalar> Sub for Dual<T> {
+    type Output = Dual<T>;
+    fn sub(self, o: Dual<T>) -> Dual<T> {
+        Dual::new(self.re - o.re, self.du - o.du)
     }
 }
 
-impl Neg for Dual {
-    type Output = Dual;
-    fn neg(self) -> Dual {
-        Dual {
-            re: -self.re,
-            du: -self.du,
-        }
+impl<T: Scalar> Mul for Dual<T> {
+    type Output = Dual<T>;
+    fn mul(self, o: Dual<T>) -> Dual<T> {
+        Dual::new(self.re * o.re, self.re * o.du + self.du * o.re)
     }
 }
 
-impl Scalar for Dual {
-    fn constant(x: f64) -> Dual {
-        Dual { re: x, du: 0.0 }
-    }
-    fn cos(self) -> Dual {
-        Dual {
-            re: self.re.cos(),
-            du: -self.re.sin() * self.du,
-        }
-    }
-    fn sin(self) -> Dual {
-        Dual {
-            re: self.re.sin(),
-            du: self.re.cos() * self.du,
-        }
+impl<T: Scalar> Neg for Dual<T> {
+    type Output = Dual<T>;
+    fn neg(self) -> Dual<T> {
+        Dual::new(-self.re, -self.du)
     }
 }
 
-type V3<T> = [T; 3];
+impl<T: Scalar> Scalar for Dual<T> {
+    fn constant(x: f64) -> Dual<T> {
+        Dual::new(T::constant(x), T::constant(0.0))
+    }
+    fn cos(self) -> Dual<T> {
+        Dual::new(self.re.cos(), -(self.re.sin() * self.du))
+    }
+    fn sin(self) -> Dual<T> {
+        Dual::new(self.re.sin(), self.re.cos() * self.du)
+    }
+}
+
+pub(crate) type V3<T> = [T; 3];
 /// Row-major: `m[r][c]`.
-type M3<T> = [[T; 3]; 3];
+pub(crate) type M3<T> = [[T; 3]; 3];
 
-fn k<T: Scalar>(x: f64) -> T {
+pub(crate) fn k<T: Scalar>(x: f64) -> T {
     T::constant(x)
 }
 
-fn dot<T: Scalar>(a: &V3<T>, b: &V3<T>) -> T {
+pub(crate) fn dot<T: Scalar>(a: &V3<T>, b: &V3<T>) -> T {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
-fn add<T: Scalar>(a: &V3<T>, b: &V3<T>) -> V3<T> {
+pub(crate) fn add<T: Scalar>(a: &V3<T>, b: &V3<T>) -> V3<T> {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
@@ -123,7 +113,7 @@ fn cross<T: Scalar>(a: &V3<T>, b: &V3<T>) -> V3<T> {
     ]
 }
 
-fn mat_vec<T: Scalar>(m: &M3<T>, v: &V3<T>) -> V3<T> {
+pub(crate) fn mat_vec<T: Scalar>(m: &M3<T>, v: &V3<T>) -> V3<T> {
     [dot(&m[0], v), dot(&m[1], v), dot(&m[2], v)]
 }
 
@@ -153,7 +143,7 @@ fn column<T: Scalar>(a: &M3<T>, c: usize) -> V3<T> {
 
 /// Orientation and origin of every D-H frame `0..=n` in the base, from explicit closed forms
 /// of the joint transforms.
-fn frames<T: Scalar>(m: &RefModel, q: &[T]) -> Vec<(M3<T>, V3<T>)> {
+pub(crate) fn frames<T: Scalar>(m: &RefModel, q: &[T]) -> Vec<(M3<T>, V3<T>)> {
     let (zero, one) = (k::<T>(0.0), k::<T>(1.0));
     let mut out = vec![(
         [[one, zero, zero], [zero, one, zero], [zero, zero, one]],
@@ -240,7 +230,7 @@ fn urdf_joint<T: Scalar>(j: &RefJoint, q: T) -> (M3<T>, V3<T>) {
 }
 
 /// `M(q)` from the link Jacobians, generic over the scalar; `mass[r][c]`.
-fn mass_matrix_generic<T: Scalar>(m: &RefModel, q: &[T]) -> Vec<Vec<T>> {
+pub(crate) fn mass_matrix_generic<T: Scalar>(m: &RefModel, q: &[T]) -> Vec<Vec<T>> {
     let n = m.dof();
     let f = frames(m, q);
     // axis direction and a point on it, per joint
@@ -313,13 +303,10 @@ pub fn mass_matrix_derivatives(m: &RefModel, q: &[f64]) -> Vec<DMatrix<f64>> {
     let n = m.dof();
     (0..n)
         .map(|seed| {
-            let qd: Vec<Dual> = q
+            let qd: Vec<Dual<f64>> = q
                 .iter()
                 .enumerate()
-                .map(|(i, &re)| Dual {
-                    re,
-                    du: if i == seed { 1.0 } else { 0.0 },
-                })
+                .map(|(i, &re)| Dual::new(re, if i == seed { 1.0 } else { 0.0 }))
                 .collect();
             let mass = mass_matrix_generic(m, &qd);
             DMatrix::from_fn(n, n, |r, c| mass[r][c].du)

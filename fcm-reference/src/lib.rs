@@ -63,11 +63,15 @@
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
 
+mod derivatives;
 mod jacobian_form;
 mod kinematics;
 mod model;
 mod spatial;
 
+pub use derivatives::{
+    inverse_dynamics_derivatives, inverse_dynamics_lagrangian, tool_jacobian_dot_qd,
+};
 pub use jacobian_form::{coriolis_matrix, mass_matrix_derivatives, mass_matrix_jacobians};
 pub use kinematics::{
     com_force_torque, forward_kinematics, point_jacobian, potential_energy, tool_axis,

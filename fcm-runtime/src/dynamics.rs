@@ -48,8 +48,9 @@ pub fn solve_spd<R: Real, const N: usize>(m: &[[R; N]; N], b: &[R; N]) -> Option
 
 /// Joint accelerations `M^-1 (tau - C qd - G)` (rad/s^2 or m/s^2) at positions `q` (rad or
 /// m) and velocities `qd` (rad/s or m/s), under the joint torques `tau` (N m, or N for a
-/// prismatic joint; including any external torques); `None` if `M(q)` is not positive
-/// definite (it is, for any valid model).
+/// prismatic joint; including any external torques): the generated
+/// [`Dynamics::forward_dynamics`] (a straight-line `L^T D L` solve), `None` where its result
+/// is not finite (a singular `M`, which a valid model does not have, or an overflow).
 #[must_use]
 pub fn forward_dynamics<R: Real, const N: usize>(
     model: &impl Dynamics<N>,
@@ -57,9 +58,40 @@ pub fn forward_dynamics<R: Real, const N: usize>(
     qd: &[R; N],
     tau: &[R; N],
 ) -> Option<[R; N]> {
-    let (m, bias) = model.mass_matrix_and_bias(q, qd);
-    let rhs: [R; N] = core::array::from_fn(|i| tau[i] - bias[i]);
-    solve_spd(&m, &rhs)
+    let qdd = model.forward_dynamics(q, qd, tau);
+    qdd.iter().all(|x| x.to_f64().is_finite()).then_some(qdd)
+}
+
+/// The derivatives of forward dynamics at `(q, qd, tau)`: `(qdd, d qdd / d q, d qdd / d qd,
+/// M^-1)`, where `d qdd / d tau = M^-1` and `d qdd / d x = -M^-1 d tau / d x` at
+/// `qdd` (the inverse dynamics' derivatives, [`Dynamics::inverse_dynamics_derivatives`], at
+/// the forward dynamics' accelerations, as Pinocchio's `computeABADerivatives`). Row `i`
+/// is `qdd_i`, column `j` the variable.
+#[must_use]
+#[allow(clippy::type_complexity, clippy::needless_range_loop)]
+pub fn forward_dynamics_derivatives<R: Real, const N: usize>(
+    model: &impl Dynamics<N>,
+    q: &[R; N],
+    qd: &[R; N],
+    tau: &[R; N],
+) -> ([R; N], [[R; N]; N], [[R; N]; N], [[R; N]; N]) {
+    let qdd = model.forward_dynamics(q, qd, tau);
+    let (_, dq, dqd) = model.inverse_dynamics_derivatives(q, qd, &qdd);
+    let minv = model.mass_matrix_inverse(q);
+    let mut a = [[R::ZERO; N]; N];
+    let mut b = [[R::ZERO; N]; N];
+    for i in 0..N {
+        for j in 0..N {
+            let (mut x, mut y) = (R::ZERO, R::ZERO);
+            for k in 0..N {
+                x -= minv[i][k] * dq[k][j];
+                y -= minv[i][k] * dqd[k][j];
+            }
+            a[i][j] = x;
+            b[i][j] = y;
+        }
+    }
+    (qdd, a, b, minv)
 }
 
 #[cfg(test)]

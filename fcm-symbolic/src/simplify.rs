@@ -102,6 +102,18 @@ impl Simplifier {
         r
     }
 
+    /// [`Simplifier::freeze`], also for a single power of one atom: a reciprocal `1 / x`
+    /// that many products share is then computed once (one division) instead of once per
+    /// product. Constants are left as they are.
+    pub fn freeze_power(&mut self, arena: &mut Arena, id: Id) -> Id {
+        let r = self.simplify(arena, id);
+        if arena.as_num(r).is_none() && !matches!(arena.node(r), crate::Node::Var(_)) {
+            self.forms.insert(r, Form::Atom(r));
+            arena.mark_opaque(r);
+        }
+        r
+    }
+
     /// The expanded, reduced polynomial of `id`, if within the budget.
     pub fn polynomial(&mut self, arena: &mut Arena, id: Id) -> Option<Poly> {
         match self.form(arena, id) {

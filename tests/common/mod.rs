@@ -84,6 +84,12 @@ impl<const N: usize> State<N> {
         }
     }
 
+    /// The joint torques of forward dynamics at this state: any vector is one, and `10 qdd`
+    /// (up to 50 N m) has the size of the test models' torques.
+    pub fn tau(&self) -> [f64; N] {
+        self.qdd.map(|x| 10.0 * x)
+    }
+
     /// The same state with every entry rounded to `f32` (so that `f32` and `f64` evaluations
     /// see the same inputs).
     pub fn rounded_to_f32(&self) -> State<N> {

@@ -124,6 +124,7 @@ fn dispatcher() -> String {
                 fcm_dynamics::Input::Q => "q",
                 fcm_dynamics::Input::Qd => "qd",
                 fcm_dynamics::Input::Qdd => "qdd",
+                fcm_dynamics::Input::Tau => "tau",
                 fcm_dynamics::Input::ToolForce => "f",
                 fcm_dynamics::Input::LinkForces => "forces",
                 // the model's own standard parameters
@@ -150,7 +151,7 @@ fn dispatcher() -> String {
          /// row-major to `f64`; `None` for a name the registry does not have.\n\
          #[allow(clippy::too_many_arguments)]\n\
          pub fn evaluate<R: crate::Real + crate::Flat>(\n    name: &str,\n    q: &[R; DOF],\n    qd: &[R; DOF],\n    \
-         qdd: &[R; DOF],\n    f: &[R; 3],\n    forces: &[[R; 3]; DOF],\n) -> Option<Vec<Vec<f64>>> {{\n    \
-         use crate::Flat as _;\n    let _ = (q, qd, qdd, f, forces);\n    Some(match name {{\n{arms}        _ => return None,\n    }})\n}}\n"
+         qdd: &[R; DOF],\n    tau: &[R; DOF],\n    f: &[R; 3],\n    forces: &[[R; 3]; DOF],\n) -> Option<Vec<Vec<f64>>> {{\n    \
+         use crate::Flat as _;\n    let _ = (q, qd, qdd, tau, f, forces);\n    Some(match name {{\n{arms}        _ => return None,\n    }})\n}}\n"
     )
 }

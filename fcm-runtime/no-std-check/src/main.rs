@@ -69,9 +69,15 @@ unsafe fn exercise<R: Real>(base: *const R) {
     sink(model.mass_coriolis_gravity(&q, &qd));
     sink(model.mass_matrix_and_bias(&q, &qd));
     sink(model.inverse_dynamics(&q, &qd, &qdd));
+    sink(model.dtau_dq(&q, &qd, &qdd));
+    sink(model.dtau_dqd(&q, &qd));
+    sink(model.inverse_dynamics_derivatives(&q, &qd, &qdd));
+    sink(model.forward_dynamics(&q, &qd, &qdd));
+    sink(model.mass_matrix_inverse(&q));
     sink(model.tool_position(&q));
     sink(model.tool_axis(&q));
     sink(model.tool_jacobian(&q));
+    sink(model.tool_jacobian_dot_qd(&q, &qd));
     sink(model.tool_force_torque(&q, &f));
     sink(model.com_force_torque(&q, &forces));
     sink(model.joint_friction(&qd));
@@ -83,6 +89,7 @@ unsafe fn exercise<R: Real>(base: *const R) {
 
     // the runtime's own code on top of the model: forward dynamics, controllers, RK4
     sink(dynamics::forward_dynamics(model, &q, &qd, &qdd));
+    sink(dynamics::forward_dynamics_derivatives(model, &q, &qd, &qdd));
     let des = control::Desired { q: qdd, qd, qdd: q };
     let pd = control::PdGains { kp: qd, kd: qdd };
     sink(control::pd(&pd, &q, &qd, &des.q, &des.qd));

@@ -1,0 +1,235 @@
+//! What model-predictive control, estimation and control design need beyond `M`, `C`, `G`
+//! and `tau`: the derivatives of the inverse dynamics, forward dynamics by a straight-line
+//! factorisation of `M`, `M^-1` and `Jdot qd` of the tool point.
+//!
+//! The derivatives are forward-mode differentiation of the expression graph that `tau`
+//! already is (the recursive Newton-Euler temporaries, or the closed forms of short
+//! chains): each temporary `t` gets one temporary `dt/dx` per variable `x`, built from the
+//! temporaries `t` is built from, so the derivatives share every subexpression with `tau`
+//! and with each other, and their size grows like `n` times that of `tau`.
+//!
+//! Forward dynamics factors `M = L^T D L` (Featherstone's LTDL, from the tip: no fill-in
+//! for branch-induced sparsity) symbolically, so an entry of `M` that is structurally zero
+//! (e.g. `M12` of the paper's cannon) costs nothing, and solves `M qdd = tau - C qd - G`
+//! by two triangular substitutions: no square roots, `n` divisions.
+
+use std::collections::HashMap;
+
+use fcm_symbolic::{Id, Node, Number, Var};
+
+use crate::builder::Builder;
+
+/// The first node of the arena that the quantities of this module may make a temporary:
+/// nodes made before them (the expressions of `M`, `tau` and every other output) are never
+/// frozen here, so that how those outputs are generated and printed does not change.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Fresh(usize);
+
+impl Fresh {
+    /// From now on.
+    pub(crate) fn now(b: &Builder) -> Fresh {
+        Fresh(b.ar.len())
+    }
+
+    /// [`Builder::freeze`], unless the simplified result is a node older than `self`.
+    fn freeze(self, b: &mut Builder, id: Id) -> Id {
+        let r = b.s(id);
+        if r.index() < self.0 {
+            r
+        } else {
+            b.freeze(r)
+        }
+    }
+
+    /// [`Builder::freeze_power`], unless the simplified result is older than `self`.
+    fn freeze_power(self, b: &mut Builder, id: Id) -> Id {
+        let r = b.s(id);
+        if r.index() < self.0 {
+            r
+        } else {
+            b.freeze_power(r)
+        }
+    }
+}
+
+/// `d id / d v`, each derivative of an opaque temporary itself a temporary.
+pub(crate) fn derivative(
+    b: &mut Builder,
+    fresh: Fresh,
+    id: Id,
+    v: Var,
+    memo: &mut HashMap<(Id, Var), Id>,
+) -> Id {
+    if let Some(&d) = memo.get(&(id, v)) {
+        return d;
+    }
+    let d = match b.ar.node(id).clone() {
+        Node::Num(_) => b.ar.int(0),
+        Node::Var(w) => b.ar.int(i128::from(w == v)),
+        Node::Sum(_, terms) => {
+            let mut parts = Vec::with_capacity(terms.len());
+            for &(t, k) in terms.iter() {
+                let dt = derivative(b, fresh, t, v, memo);
+                if !b.ar.is_zero(dt) {
+                    parts.push((dt, k));
+                }
+            }
+            b.ar.linear_combination(&parts)
+        }
+        Node::Product(k, factors) => {
+            let mut parts = Vec::new();
+            for i in 0..factors.len() {
+                let (base, e) = factors[i];
+                let db = derivative(b, fresh, base, v, memo);
+                if b.ar.is_zero(db) {
+                    continue;
+                }
+                let mut fs: Vec<Id> = Vec::with_capacity(factors.len() + 1);
+                for (j, &(bj, ej)) in factors.iter().enumerate() {
+                    let p = b.ar.pow(bj, if j == i { e - 1 } else { ej });
+                    fs.push(p);
+                }
+                fs.push(db);
+                let term = b.ar.product(&fs);
+                parts.push((term, k.mul(Number::int(i128::from(e)))));
+            }
+            b.ar.linear_combination(&parts)
+        }
+        Node::Sin(x) => {
+            let dx = derivative(b, fresh, x, v, memo);
+            let c = b.ar.cos(x);
+            b.ar.mul(c, dx)
+        }
+        Node::Cos(x) => {
+            let dx = derivative(b, fresh, x, v, memo);
+            let s = b.ar.sin(x);
+            let p = b.ar.mul(s, dx);
+            b.ar.neg(p)
+        }
+        Node::Sqrt(x) => {
+            let dx = derivative(b, fresh, x, v, memo);
+            let r = b.ar.sqrt(x);
+            let inv = b.ar.pow(r, -1);
+            let p = b.ar.mul(dx, inv);
+            b.ar.scale(p, Number::ratio(1, 2))
+        }
+    };
+    let d = if b.ar.is_opaque(id) {
+        fresh.freeze(b, d)
+    } else {
+        d
+    };
+    memo.insert((id, v), d);
+    d
+}
+
+/// The Jacobian `d f_i / d x_j` of expressions `f` with respect to symbols `x`, row `i`,
+/// each entry simplified.
+pub(crate) fn jacobian(
+    b: &mut Builder,
+    fresh: Fresh,
+    f: &[Id],
+    x: &[Var],
+    memo: &mut HashMap<(Id, Var), Id>,
+) -> Vec<Vec<Id>> {
+    f.iter()
+        .map(|&fi| {
+            x.iter()
+                .map(|&xj| {
+                    let d = derivative(b, fresh, fi, xj, memo);
+                    b.s(d)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// `M = L^T D L` by Featherstone's LTDL (RBDA, Table 6.3) on the lower triangle of `m`:
+/// `l[i][j]` (`j < i`) the unit lower-triangular factor's entries, `inv_d[i] = 1 / D_i`.
+/// Every entry a temporary; structurally zero entries of `M` stay zero.
+pub(crate) fn ltdl(b: &mut Builder, fresh: Fresh, m: &[Vec<Id>]) -> (Vec<Vec<Id>>, Vec<Id>) {
+    let n = m.len();
+    let mut h: Vec<Vec<Id>> = (0..n).map(|i| m[i][..=i].to_vec()).collect();
+    let mut inv_d = vec![b.ar.int(0); n];
+    for k in (0..n).rev() {
+        let inv = b.ar.pow(h[k][k], -1);
+        inv_d[k] = fresh.freeze_power(b, inv);
+        for i in (0..k).rev() {
+            if b.ar.is_zero(h[k][i]) {
+                continue;
+            }
+            let a = b.ar.mul(h[k][i], inv_d[k]);
+            let a = fresh.freeze(b, a);
+            for j in (0..=i).rev() {
+                if b.ar.is_zero(h[k][j]) {
+                    continue;
+                }
+                let p = b.ar.mul(h[k][j], a);
+                let u = b.ar.sub(h[i][j], p);
+                h[i][j] = fresh.freeze(b, u);
+            }
+            h[k][i] = a;
+        }
+    }
+    (h, inv_d)
+}
+
+/// `x = M^-1 rhs` from the factors of [`ltdl`]: `L^T y = rhs`, `z = D^-1 y`, `L x = z`.
+pub(crate) fn ltdl_solve(
+    b: &mut Builder,
+    fresh: Fresh,
+    l: &[Vec<Id>],
+    inv_d: &[Id],
+    rhs: &[Id],
+) -> Vec<Id> {
+    let n = rhs.len();
+    let mut y = rhs.to_vec();
+    for i in (0..n).rev() {
+        for j in 0..i {
+            if b.ar.is_zero(l[i][j]) || b.ar.is_zero(y[i]) {
+                continue;
+            }
+            let p = b.ar.mul(l[i][j], y[i]);
+            let u = b.ar.sub(y[j], p);
+            y[j] = fresh.freeze(b, u);
+        }
+    }
+    let mut x: Vec<Id> = (0..n)
+        .map(|i| {
+            let p = b.ar.mul(y[i], inv_d[i]);
+            fresh.freeze(b, p)
+        })
+        .collect();
+    for i in 0..n {
+        for j in 0..i {
+            if b.ar.is_zero(l[i][j]) || b.ar.is_zero(x[j]) {
+                continue;
+            }
+            let p = b.ar.mul(l[i][j], x[j]);
+            let u = b.ar.sub(x[i], p);
+            x[i] = fresh.freeze(b, u);
+        }
+    }
+    x.into_iter().map(|e| b.s(e)).collect()
+}
+
+/// `M^-1` from the factors of [`ltdl`], column by column (`M^-1 e_k`), its upper triangle
+/// mirrored so that it is exactly symmetric.
+pub(crate) fn ltdl_inverse(
+    b: &mut Builder,
+    fresh: Fresh,
+    l: &[Vec<Id>],
+    inv_d: &[Id],
+) -> Vec<Vec<Id>> {
+    let n = inv_d.len();
+    let (zero, one) = (b.ar.int(0), b.ar.int(1));
+    let cols: Vec<Vec<Id>> = (0..n)
+        .map(|k| {
+            let e: Vec<Id> = (0..n).map(|i| if i == k { one } else { zero }).collect();
+            ltdl_solve(b, fresh, l, inv_d, &e)
+        })
+        .collect();
+    (0..n)
+        .map(|i| (0..n).map(|j| cols[i.max(j)][i.min(j)]).collect())
+        .collect()
+}
