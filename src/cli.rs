@@ -42,6 +42,9 @@ pub enum Command {
     /// Write an excitation trajectory for identification (a Fourier series per joint,
     /// within the joints' limits, well conditioned) as a scenario file for `fcm simulate`.
     Excite(crate::excite::ExciteArgs),
+    /// The state-space matrices A, B of xdot = f(x, tau), x = (q, qd), at one state, and with
+    /// --dt the discrete ones (zero-order hold): for LQR design and model-predictive control.
+    Linearize(crate::linearize::LinearizeArgs),
     /// Print the derived equations: M(q), C(q, qd), G(q), tau, tool kinematics.
     Derive {
         /// The model.
@@ -72,8 +75,9 @@ pub enum Command {
         #[arg(long, value_enum, default_value_t = MethodArg::Auto)]
         method: MethodArg,
     },
-    /// Evaluate M, C, C qd, G, T, tau, the tool position and Jacobian, the friction and the
-    /// regressors at one state.
+    /// Evaluate M, C, C qd, G, T, tau and its derivatives, the tool position and Jacobian,
+    /// the friction and the regressors at one state; with --tau, forward dynamics and its
+    /// derivatives.
     Eval {
         /// The model.
         #[command(flatten)]
@@ -92,8 +96,14 @@ pub enum Command {
         /// Joint accelerations (default: zeros).
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
         qdd: Vec<f64>,
-        /// Print JSON (keys M, C, Cqd, G, T, tau, tool_position, tool_jacobian, friction,
-        /// regressor, parameters, base_regressor, base_parameters).
+        /// Joint torques (N m or N): also forward dynamics and its derivatives (keys qdd,
+        /// Minv, dqdd_dq, dqdd_dqd).
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        tau: Vec<f64>,
+        /// Print JSON (keys M, C, Cqd, G, T, tau, dtau_dq, dtau_dqd, tool_position,
+        /// tool_jacobian, tool_jacobian_dot_qd, friction, regressor, parameters,
+        /// base_regressor, base_parameters; derivatives as rows of the quantity, columns
+        /// of the variable).
         #[arg(long)]
         json: bool,
     },
@@ -204,7 +214,7 @@ pub(crate) fn derive_checked(
         .map_err(|e| Failure(fcm_model::render_error(&e).trim_end().to_string()))
 }
 
-fn state(name: &str, v: Vec<f64>, n: usize) -> Result<Vec<f64>, Failure> {
+pub(crate) fn state(name: &str, v: Vec<f64>, n: usize) -> Result<Vec<f64>, Failure> {
     if v.is_empty() && name != "--q" {
         return Ok(vec![0.0; n]);
     }
@@ -230,6 +240,7 @@ pub fn run(cli: Cli) -> Result<String, Failure> {
         Command::Aim(args) => crate::aim::run(args),
         Command::Identify(args) => crate::identify::run(args),
         Command::Excite(args) => crate::excite::run(args),
+        Command::Linearize(args) => crate::linearize::run(args),
         Command::Derive {
             model,
             format,
@@ -318,6 +329,7 @@ pub fn run(cli: Cli) -> Result<String, Failure> {
             q,
             qd,
             qdd,
+            tau,
             json,
         } => {
             let m = load(&model)?;
@@ -325,8 +337,13 @@ pub fn run(cli: Cli) -> Result<String, Failure> {
             let q = state("--q", q, n)?;
             let qd = state("--qd", qd, n)?;
             let qdd = state("--qdd", qdd, n)?;
+            let tau = if tau.is_empty() {
+                None
+            } else {
+                Some(state("--tau", tau, n)?)
+            };
             let d = derive_checked(&m, &DeriveOptions::default())?;
-            let e = evaluate(&d, &q, &qd, &qdd);
+            let e = evaluate(&d, &q, &qd, &qdd, tau.as_deref());
             if let Some((name, index, x)) = e.first_non_finite() {
                 let show = |v: &[f64]| {
                     v.iter()

@@ -45,22 +45,101 @@ impl Serialize for Evaluation {
     }
 }
 
-/// Evaluates `d` at `(q, qd, qdd)`; each slice must have `d.dof` elements.
-pub fn evaluate(d: &Derivation, q: &[f64], qd: &[f64], qdd: &[f64]) -> Evaluation {
+/// The derivatives of forward dynamics at one state, rows of `qdd`, columns of the variable.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FdDerivatives {
+    /// `qdd = M^-1 (tau - C qd - G)`.
+    pub qdd: Vec<f64>,
+    /// `d qdd / d q = -M^-1 d tau / d q` at `qdd`.
+    pub dqdd_dq: Vec<Vec<f64>>,
+    /// `d qdd / d qd = -M^-1 d tau / d qd`.
+    pub dqdd_dqd: Vec<Vec<f64>>,
+    /// `M^-1 = d qdd / d tau`.
+    pub minv: Vec<Vec<f64>>,
+}
+
+/// The derivatives of forward dynamics at `(q, qd, tau)`, from the derivation's
+/// `forward_dynamics`, `mass_matrix_inverse` and the inverse dynamics' derivatives at the
+/// accelerations it gives (as `fcm_runtime::dynamics::forward_dynamics_derivatives`).
+pub fn forward_dynamics_derivatives(
+    d: &Derivation,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+) -> FdDerivatives {
+    let n = d.dof;
     let f = [0.0; 3];
-    let quantities = fcm_dynamics::OUTPUTS
+    let qdd = d.evaluate_with_torques(&d.forward_dynamics, q, qd, tau, &f);
+    let square = |ids: &[Vec<fcm_symbolic::Id>], qdd: &[f64]| -> Vec<Vec<f64>> {
+        let flat: Vec<fcm_symbolic::Id> = ids.iter().flatten().copied().collect();
+        let v = d.evaluate(&flat, q, qd, qdd, &f);
+        v.chunks(n.max(1)).map(<[f64]>::to_vec).collect()
+    };
+    let minv = square(&d.mass_matrix_inverse, &qdd);
+    let times = |dtau: &[Vec<f64>]| -> Vec<Vec<f64>> {
+        (0..n)
+            .map(|i| {
+                (0..n)
+                    .map(|j| -(0..n).map(|k| minv[i][k] * dtau[k][j]).sum::<f64>())
+                    .collect()
+            })
+            .collect()
+    };
+    let dqdd_dq = times(&square(&d.dtau_dq, &qdd));
+    let dqdd_dqd = times(&square(&d.dtau_dqd, &qdd));
+    FdDerivatives {
+        qdd,
+        dqdd_dq,
+        dqdd_dqd,
+        minv,
+    }
+}
+
+/// Evaluates `d` at `(q, qd, qdd)`; each slice must have `d.dof` elements. With joint
+/// torques `tau`, also forward dynamics and its derivatives: the keys `qdd`, `Minv`,
+/// `dqdd_dq`, `dqdd_dqd`.
+pub fn evaluate(
+    d: &Derivation,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    tau: Option<&[f64]>,
+) -> Evaluation {
+    let f = [0.0; 3];
+    let mut quantities: Vec<Quantity> = fcm_dynamics::OUTPUTS
         .iter()
         .filter_map(|o| {
             let key = o.eval_key?;
             let part = o.result.first()?;
+            let needs_tau = o.inputs.contains(&fcm_dynamics::Input::Tau);
+            if needs_tau && tau.is_none() {
+                return None;
+            }
+            let roots = (o.values)(d);
             Some(Quantity {
                 key,
                 shape: part.shape,
                 size: part.shape.size(d),
-                values: d.evaluate(&(o.values)(d), q, qd, qdd, &f),
+                values: d.evaluate_all(&roots, q, qd, qdd, tau.unwrap_or(&[]), &f, &[]),
             })
         })
         .collect();
+    if let Some(tau) = tau {
+        let fd = forward_dynamics_derivatives(d, q, qd, tau);
+        let square = Shape::Matrix(fcm_dynamics::Dim::Joints, fcm_dynamics::Dim::Joints);
+        for (key, m) in [
+            ("Minv", &fd.minv),
+            ("dqdd_dq", &fd.dqdd_dq),
+            ("dqdd_dqd", &fd.dqdd_dqd),
+        ] {
+            quantities.push(Quantity {
+                key,
+                shape: square,
+                size: (d.dof, d.dof),
+                values: m.iter().flatten().copied().collect(),
+            });
+        }
+    }
     Evaluation { quantities }
 }
 
@@ -108,7 +187,8 @@ impl Evaluation {
         let mut out = String::new();
         let row = |v: &[f64]| {
             v.iter()
-                .map(|x| format!("{x:>14.8e}"))
+                // + 0.0: an exact zero prints without its sign
+                .map(|x| format!("{:>14.8e}", x + 0.0))
                 .collect::<Vec<_>>()
                 .join(" ")
         };

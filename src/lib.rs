@@ -17,5 +17,6 @@ pub mod errata;
 pub mod evaluate;
 pub mod excite;
 pub mod identify;
+pub mod linearize;
 pub mod simulate;
 pub mod study;

@@ -54,6 +54,8 @@ fn eval_agrees_with_the_compiled_in_model() {
         ([6.0, 3.1], [2.0, -2.0], [-5.0, 5.0]),
     ];
     for (q, qd, qdd) in states {
+        // any torques: ten times the accelerations
+        let tau = qdd.map(|x| 10.0 * x);
         let out = fcm(&[
             "eval",
             "--model",
@@ -64,6 +66,8 @@ fn eval_agrees_with_the_compiled_in_model() {
             &list(&qd),
             "--qdd",
             &list(&qdd),
+            "--tau",
+            &list(&tau),
             "--json",
         ]);
         let v = parse(&out);
@@ -73,7 +77,12 @@ fn eval_agrees_with_the_compiled_in_model() {
             .filter_map(|o| Some((o.eval_key?, o.name)))
             .collect();
         let obj = v.as_object().expect("object");
-        assert_eq!(obj.len(), outputs.len(), "exactly the registry's keys");
+        // and with --tau the derivatives of forward dynamics
+        assert_eq!(
+            obj.len(),
+            outputs.len() + 3,
+            "exactly the registry's keys, Minv, dqdd_dq, dqdd_dqd"
+        );
         let get = |k: &str| -> Vec<f64> {
             let x = &v[k];
             let flat: Vec<serde_json::Value> = match x {
@@ -93,10 +102,30 @@ fn eval_agrees_with_the_compiled_in_model() {
         let expected: Vec<(&str, Vec<f64>)> = outputs
             .iter()
             .map(|&(key, name)| {
-                let parts =
-                    fcm_test_models::fcm::evaluate(name, &q, &qd, &qdd, &[0.0; 3], &[[0.0; 3]; 2])
-                        .unwrap_or_else(|| panic!("no generated {name}"));
+                let parts = fcm_test_models::fcm::evaluate(
+                    name,
+                    &q,
+                    &qd,
+                    &qdd,
+                    &tau,
+                    &[0.0; 3],
+                    &[[0.0; 3]; 2],
+                )
+                .unwrap_or_else(|| panic!("no generated {name}"));
                 (key, parts.concat())
+            })
+            .chain({
+                let (_, dq, dqd, minv) = fcm_runtime::dynamics::forward_dynamics_derivatives(
+                    &fcm_test_models::fcm::Model,
+                    &q,
+                    &qd,
+                    &tau,
+                );
+                [
+                    ("Minv", minv.concat()),
+                    ("dqdd_dq", dq.concat()),
+                    ("dqdd_dqd", dqd.concat()),
+                ]
             })
             .collect();
         for (k, want) in expected {
@@ -110,6 +139,165 @@ fn eval_agrees_with_the_compiled_in_model() {
                 );
             }
         }
+    }
+}
+
+/// `fcm linearize`: `A` and `B` against differences of the generated forward dynamics, and
+/// the zero-order-hold `Ad`, `Bd` against integrating `xdot = A x + B u` over one sample
+/// with `u` held (RK4, 1,000 substeps).
+#[test]
+fn linearize_agrees_with_the_dynamics_and_with_integration() {
+    use fcm_test_models::fcm as generated;
+    let user = user_model();
+    let (q, qd, tau, dt) = ([0.3, -0.7], [0.8, -1.1], [2.0, 3.0], 0.01);
+    let out = fcm(&[
+        "linearize",
+        "--model",
+        &user,
+        "--q",
+        &list(&q),
+        "--qd",
+        &list(&qd),
+        "--tau",
+        &list(&tau),
+        "--dt",
+        "0.01",
+        "--json",
+    ]);
+    let v = parse(&out);
+    let matrix = |k: &str| -> Vec<Vec<f64>> {
+        v[k].as_array()
+            .unwrap_or_else(|| panic!("no {k}"))
+            .iter()
+            .map(|r| {
+                r.as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|x| x.as_f64().unwrap())
+                    .collect()
+            })
+            .collect()
+    };
+    let (a, b, ad, bd) = (matrix("A"), matrix("B"), matrix("Ad"), matrix("Bd"));
+    assert_eq!((a.len(), a[0].len(), b.len(), b[0].len()), (4, 4, 4, 2));
+    // x = (q, qd): the first rows are the identity on qd, the last the dynamics
+    let f = |x: &[f64; 4], u: &[f64; 2]| -> [f64; 4] {
+        let qdd = generated::forward_dynamics(&[x[0], x[1]], &[x[2], x[3]], u);
+        [x[2], x[3], qdd[0], qdd[1]]
+    };
+    let x0 = [q[0], q[1], qd[0], qd[1]];
+    let h = 1e-6;
+    for j in 0..4 {
+        let (mut xp, mut xm) = (x0, x0);
+        xp[j] += h;
+        xm[j] -= h;
+        let (fp, fm) = (f(&xp, &tau), f(&xm, &tau));
+        for i in 0..4 {
+            let fd = (fp[i] - fm[i]) / (2.0 * h);
+            assert!(
+                (a[i][j] - fd).abs() < 1e-6 * fd.abs().max(1.0),
+                "A[{i}][{j}] = {} vs {fd}",
+                a[i][j]
+            );
+        }
+    }
+    for j in 0..2 {
+        let (mut up, mut um) = (tau, tau);
+        up[j] += 1.0;
+        um[j] -= 1.0;
+        let (fp, fm) = (f(&x0, &up), f(&x0, &um));
+        for i in 0..4 {
+            let fd = (fp[i] - fm[i]) / 2.0;
+            assert!(
+                (b[i][j] - fd).abs() < 1e-12 * fd.abs().max(1.0),
+                "B[{i}][{j}] = {} vs {fd}",
+                b[i][j]
+            );
+        }
+    }
+    // the linear system from x = e_j (u = 0) and from x = 0 under u = e_j, one sample
+    let linear = |x: &[f64; 4], u: &[f64; 2]| -> [f64; 4] {
+        std::array::from_fn(|i| {
+            (0..4).map(|k| a[i][k] * x[k]).sum::<f64>()
+                + (0..2).map(|k| b[i][k] * u[k]).sum::<f64>()
+        })
+    };
+    let integrate = |mut x: [f64; 4], u: [f64; 2]| -> [f64; 4] {
+        let steps = 1000;
+        let h = dt / f64::from(steps);
+        for _ in 0..steps {
+            let k1 = linear(&x, &u);
+            let k2 = linear(&std::array::from_fn(|i| x[i] + 0.5 * h * k1[i]), &u);
+            let k3 = linear(&std::array::from_fn(|i| x[i] + 0.5 * h * k2[i]), &u);
+            let k4 = linear(&std::array::from_fn(|i| x[i] + h * k3[i]), &u);
+            x = std::array::from_fn(|i| {
+                x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            });
+        }
+        x
+    };
+    for j in 0..4 {
+        let x = integrate(
+            std::array::from_fn(|i| f64::from(u8::from(i == j))),
+            [0.0; 2],
+        );
+        for (i, (row, xi)) in ad.iter().zip(x).enumerate() {
+            assert!(
+                (row[j] - xi).abs() < 1e-12,
+                "Ad[{i}][{j}] = {} vs {xi}",
+                row[j]
+            );
+        }
+    }
+    for j in 0..2 {
+        let x = integrate(
+            [0.0; 4],
+            std::array::from_fn(|i| f64::from(u8::from(i == j))),
+        );
+        for (i, (row, xi)) in bd.iter().zip(x).enumerate() {
+            assert!(
+                (row[j] - xi).abs() < 1e-12,
+                "Bd[{i}][{j}] = {} vs {xi}",
+                row[j]
+            );
+        }
+    }
+    // bad arguments: located, no output
+    for (args, want) in [
+        (
+            &["linearize", "--model", user.as_str(), "--q", "0.1"][..],
+            "--q has 1 values but the model has 2 joints",
+        ),
+        (
+            &[
+                "linearize",
+                "--model",
+                user.as_str(),
+                "--q",
+                "0,0",
+                "--dt",
+                "0",
+            ][..],
+            "--dt must be a positive",
+        ),
+        (
+            &[
+                "linearize",
+                "--model",
+                user.as_str(),
+                "--q",
+                "0,0",
+                "--tau",
+                "1,nan",
+            ][..],
+            "--tau contains NaN",
+        ),
+    ] {
+        let out = fcm(args);
+        assert!(!out.status.success(), "{args:?} succeeded");
+        assert!(out.stdout.is_empty(), "{args:?} printed output");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(want), "{args:?}: {err}");
     }
 }
 
@@ -244,7 +432,10 @@ fn eval_refuses_a_non_finite_result() {
     );
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("evaluates to NaN") && err.contains("qd = [1e200,1e200]"),
+        (err.contains("evaluates to NaN")
+            || err.contains("evaluates to -inf")
+            || err.contains("evaluates to inf"))
+            && err.contains("qd = [1e200,1e200]"),
         "{err}"
     );
 }
