@@ -5,8 +5,10 @@
 # extern "C" entry points) registered for the cannon, the PUMA 560, the Panda, and the UR5 and the
 # Panda read from their URDFs (tests/fixtures/urdf; Pinocchio reads the same files with its own
 # parser, the Panda's fingers locked by buildReducedModel). Before
-# timing, the harness checks fcm's M, C, G and tau against Pinocchio's at all 64 states, and
-# that fcm's regressor times its standard parameters is Pinocchio's rnea torque.
+# timing, the harness checks fcm's M, C, G and tau against Pinocchio's at all 64 states, that
+# fcm's regressor times its standard parameters is Pinocchio's rnea torque, and fcm's
+# derivatives of tau, forward dynamics, M^-1 and derivatives of forward dynamics against
+# computeRNEADerivatives, aba, computeMinverse and computeABADerivatives.
 #
 #   PY=/path/to/venv/bin/python scripts/peers.sh [BATCHES [CALLS]]   # default 30 100000
 #
@@ -44,6 +46,8 @@ src = open("bench_pin.cpp").read()
 decl = '''
 // ---- fcm (added by fcm's scripts/peers.sh) ----
 #include "pinocchio/algorithm/regressor.hpp"
+#include "pinocchio/algorithm/rnea-derivatives.hpp"
+#include "pinocchio/algorithm/aba-derivatives.hpp"
 extern "C" {
 #define FCM_DECL(m) int fcm_##m##_dof(); \\
   void fcm_##m##_mcg(const double *, const double *, double *, double *, double *); \\
@@ -52,7 +56,11 @@ extern "C" {
   void fcm_##m##_g(const double *, double *); \\
   void fcm_##m##_id(const double *, const double *, const double *, double *); \\
   void fcm_##m##_reg(const double *, const double *, const double *, double *); \\
-  void fcm_##m##_params(double *);
+  void fcm_##m##_params(double *); \\
+  void fcm_##m##_did(const double *, const double *, const double *, double *, double *, double *); \\
+  void fcm_##m##_fd(const double *, const double *, const double *, double *); \\
+  void fcm_##m##_minv(const double *, double *); \\
+  void fcm_##m##_dfd(const double *, const double *, const double *, double *, double *, double *, double *);
 FCM_DECL(cannon) FCM_DECL(puma560) FCM_DECL(panda) FCM_DECL(ur5) FCM_DECL(panda_urdf)
 }
 struct FcmFns {
@@ -65,9 +73,14 @@ struct FcmFns {
   void (*id)(const double *, const double *, const double *, double *);
   void (*reg)(const double *, const double *, const double *, double *);
   void (*params)(double *);
+  void (*did)(const double *, const double *, const double *, double *, double *, double *);
+  void (*fd)(const double *, const double *, const double *, double *);
+  void (*minv)(const double *, double *);
+  void (*dfd)(const double *, const double *, const double *, double *, double *, double *, double *);
 };
 #define FCM_FNS(name, m) {name, fcm_##m##_dof, fcm_##m##_mcg, fcm_##m##_m, fcm_##m##_c, fcm_##m##_g, fcm_##m##_id, \\
-                          fcm_##m##_reg, fcm_##m##_params}
+                          fcm_##m##_reg, fcm_##m##_params, fcm_##m##_did, fcm_##m##_fd, fcm_##m##_minv, \\
+                          fcm_##m##_dfd}
 static const FcmFns FCM_MODELS[] = {FCM_FNS("fcm", cannon), FCM_FNS("puma", puma560), FCM_FNS("panda", panda),
                                     FCM_FNS("ur5", ur5), FCM_FNS("panda_urdf", panda_urdf)};
 '''
@@ -212,6 +225,89 @@ register = '''
         c->sink += c->data.jointTorqueRegressor(0, 0);
       });
     }
+    // the derivatives and forward dynamics against Pinocchio's computeRNEADerivatives, aba,
+    // computeMinverse (upper triangle) and computeABADerivatives, then timed beside them
+    {
+      std::vector<double> T(n), DQ(n * n), DV(n * n), A(n), MI(n * n), A2(n), FQ(n * n), FV(n * n), MI2(n * n);
+      double e[8] = {0, 0, 0, 0, 0, 0, 0, 0}, sc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+      for (int k = 0; k < NS; ++k) {
+        const double *q = S.q[k].data(), *v = S.v[k].data(), *a = S.a[k].data(), *tau = S.tau[k].data();
+        computeRNEADerivatives(model, data, S.q[k], S.v[k], S.a[k]);
+        f.did(q, v, a, T.data(), DQ.data(), DV.data());
+        for (int i = 0; i < n; ++i)
+          for (int j = 0; j < n; ++j) {
+            upd(e[0], sc[0], DQ[i * n + j], data.dtau_dq(i, j));
+            upd(e[1], sc[1], DV[i * n + j], data.dtau_dv(i, j));
+          }
+        aba(model, data, S.q[k], S.v[k], S.tau[k]);
+        f.fd(q, v, tau, A.data());
+        for (int i = 0; i < n; ++i) upd(e[2], sc[2], A[i], data.ddq[i]);
+        computeMinverse(model, data, S.q[k]);
+        f.minv(q, MI.data());
+        for (int i = 0; i < n; ++i)
+          for (int j = i; j < n; ++j) upd(e[3], sc[3], MI[i * n + j], data.Minv(i, j));
+        computeABADerivatives(model, data, S.q[k], S.v[k], S.tau[k]);
+        f.dfd(q, v, tau, A2.data(), FQ.data(), FV.data(), MI2.data());
+        for (int i = 0; i < n; ++i) {
+          upd(e[7], sc[7], A2[i], data.ddq[i]);
+          for (int j = 0; j < n; ++j) {
+            upd(e[4], sc[4], FQ[i * n + j], data.ddq_dq(i, j));
+            upd(e[5], sc[5], FV[i * n + j], data.ddq_dv(i, j));
+            if (j >= i) upd(e[6], sc[6], MI2[i * n + j], data.Minv(i, j));
+          }
+        }
+      }
+      fprintf(stderr, "check %-6s derivatives, max|diff|/max|Pinocchio|: dtau_dq %.2e dtau_dv %.2e aba %.2e Minv %.2e "
+              "ddq_dq %.2e ddq_dv %.2e Minv %.2e ddq %.2e\\n", f.model, e[0] / sc[0], e[1] / sc[1], e[2] / sc[2],
+              e[3] / sc[3], e[4] / sc[4], e[5] / sc[5], e[6] / sc[6], e[7] / sc[7]);
+      for (int t = 0; t < 8; ++t)
+        if (!(e[t] <= 1e-10 * sc[t])) { fprintf(stderr, "fcm %s: derivative %d disagrees with Pinocchio\\n", f.model, t); std::exit(1); }
+      auto d = std::make_shared<std::vector<double>>(4 * n * n + 2 * n);
+      reg(name, "fcm_dtau", [c, f, d, n](int i) {
+        int k = i & (NS - 1);
+        double *T = d->data(), *DQ = T + n, *DV = DQ + n * n;
+        f.did(c->S.q[k].data(), c->S.v[k].data(), c->S.a[k].data(), T, DQ, DV);
+        escape(T);
+        c->sink += DQ[n * n - 1] + DV[n * n - 1];
+      });
+      reg(name, "pin_rnea_derivatives", [c](int i) {
+        int k = i & (NS - 1);
+        computeRNEADerivatives(c->model, c->data, c->S.q[k], c->S.v[k], c->S.a[k]);
+        escape(c->data.dtau_dq.data());
+        c->sink += c->data.dtau_dq(0, 0) + c->data.dtau_dv(0, 0);
+      });
+      reg(name, "fcm_fd", [c, f, d](int i) {
+        int k = i & (NS - 1);
+        f.fd(c->S.q[k].data(), c->S.v[k].data(), c->S.tau[k].data(), d->data());
+        escape(d->data());
+        c->sink += (*d)[0];
+      });
+      reg(name, "fcm_minv", [c, f, d, n](int i) {
+        int k = i & (NS - 1);
+        f.minv(c->S.q[k].data(), d->data());
+        escape(d->data());
+        c->sink += (*d)[n * n - 1];
+      });
+      reg(name, "pin_minverse", [c](int i) {
+        int k = i & (NS - 1);
+        computeMinverse(c->model, c->data, c->S.q[k]);
+        escape(c->data.Minv.data());
+        c->sink += c->data.Minv(0, 0);
+      });
+      reg(name, "fcm_dfd", [c, f, d, n](int i) {
+        int k = i & (NS - 1);
+        double *A = d->data(), *FQ = A + n, *FV = FQ + n * n, *MI = FV + n * n;
+        f.dfd(c->S.q[k].data(), c->S.v[k].data(), c->S.tau[k].data(), A, FQ, FV, MI);
+        escape(A);
+        c->sink += FQ[n * n - 1] + FV[n * n - 1];
+      });
+      reg(name, "pin_aba_derivatives", [c](int i) {
+        int k = i & (NS - 1);
+        computeABADerivatives(c->model, c->data, c->S.q[k], c->S.v[k], c->S.tau[k]);
+        escape(c->data.ddq_dq.data());
+        c->sink += c->data.ddq_dq(0, 0) + c->data.ddq_dv(0, 0);
+      });
+    }
     auto buf = std::make_shared<std::vector<double>>(2 * n * n + 2 * n);
     reg(name, "fcm_MCG", [c, f, buf, n](int i) {
       int k = i & (NS - 1);
@@ -320,7 +416,11 @@ print("| model | function | fcm (ns) | Pinocchio (ns) | Pinocchio / fcm |")
 print("|---|---|---:|---:|---:|")
 rows = [("M + C + G", "fcm_MCG", "M+C+G"), ("M", "fcm_M", "crba"), ("C", "fcm_C", "coriolis"),
         ("G", "fcm_G", "gravity"), ("inverse dynamics (fused) vs rnea", "fcm_ID", "rnea"),
-        ("regressor vs computeJointTorqueRegressor", "fcm_regressor", "pin_regressor")]
+        ("regressor vs computeJointTorqueRegressor", "fcm_regressor", "pin_regressor"),
+        ("dtau_dq + dtau_dqd (fused, with tau) vs computeRNEADerivatives", "fcm_dtau", "pin_rnea_derivatives"),
+        ("forward dynamics vs aba", "fcm_fd", "aba"),
+        ("M^-1 vs computeMinverse", "fcm_minv", "pin_minverse"),
+        ("d qdd / d q, d qdd / d qd (with qdd, M^-1) vs computeABADerivatives", "fcm_dfd", "pin_aba_derivatives")]
 for model in ["fcm", "puma", "panda", "ur5", "panda_urdf"]:
     for label, ours, theirs in rows:
         a, b = t.get((model, ours)), t.get((model, theirs))

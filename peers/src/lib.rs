@@ -11,7 +11,10 @@
 //! * `fcm_<m>_id(q, qd, qdd, tau)`: the fused `inverse_dynamics`;
 //! * `fcm_<m>_reg(q, qd, qdd, Y)`: the `regressor`, row-major `N×13N`;
 //! * `fcm_<m>_params(pi)`: the model's standard parameters, `13N`;
-//! * `fcm_<m>_dof()`: `N`.
+//! * `fcm_<m>_dof()`: `N`;
+//! * `fcm_<m>_did`, `fcm_<m>_fd`, `fcm_<m>_minv`, `fcm_<m>_dfd`: the derivatives of the
+//!   inverse dynamics, forward dynamics, `M^-1` and the derivatives of forward dynamics
+//!   (see `export_derivatives!`).
 
 /// The Panda from its URDF (`tests/fixtures/urdf/panda.urdf`, fingers locked, tip
 /// `panda_hand`), compiled by this crate's build script.
@@ -158,6 +161,137 @@ macro_rules! export {
         }
     };
 }
+
+/// The derivatives and forward dynamics of one model: `fcm_<m>_did(q, qd, qdd, tau, dtau_dq,
+/// dtau_dqd)` (`inverse_dynamics_derivatives`), `fcm_<m>_fd(q, qd, tau, qdd)`
+/// (`forward_dynamics`), `fcm_<m>_minv(q, Minv)` (`mass_matrix_inverse`, full) and
+/// `fcm_<m>_dfd(q, qd, tau, qdd, dqdd_dq, dqdd_dqd, Minv)` (the runtime's
+/// `forward_dynamics_derivatives`); matrices row-major, row `i` the quantity's entry `i`.
+macro_rules! export_derivatives {
+    ($module:path, $did:ident, $fd:ident, $minv:ident, $dfd:ident) => {
+        /// `(tau, d tau / d q, d tau / d qd)` at `(q, qd, qdd)`.
+        ///
+        /// # Safety
+        /// `q`, `qd`, `qdd`, `tau` point to `N` doubles, `dq` and `dqd` to `N * N`.
+        #[no_mangle]
+        pub unsafe extern "C" fn $did(
+            q: *const f64,
+            qd: *const f64,
+            qdd: *const f64,
+            tau: *mut f64,
+            dq: *mut f64,
+            dqd: *mut f64,
+        ) {
+            use $module as model;
+            // SAFETY: as documented above.
+            unsafe {
+                let (t, a, b) =
+                    model::inverse_dynamics_derivatives(&read(q), &read(qd), &read(qdd));
+                write_vector(tau, &t);
+                write_matrix(dq, &a);
+                write_matrix(dqd, &b);
+            }
+        }
+
+        /// `qdd` of forward dynamics at `(q, qd, tau)`.
+        ///
+        /// # Safety
+        /// `q`, `qd`, `tau`, `qdd` point to `N` doubles.
+        #[no_mangle]
+        pub unsafe extern "C" fn $fd(
+            q: *const f64,
+            qd: *const f64,
+            tau: *const f64,
+            qdd: *mut f64,
+        ) {
+            use $module as model;
+            // SAFETY: as documented above.
+            unsafe {
+                write_vector(
+                    qdd,
+                    &model::forward_dynamics(&read(q), &read(qd), &read(tau)),
+                )
+            }
+        }
+
+        /// `M^-1` (full, row-major) at `q`.
+        ///
+        /// # Safety
+        /// `q` points to `N` doubles, `minv` to `N * N`.
+        #[no_mangle]
+        pub unsafe extern "C" fn $minv(q: *const f64, minv: *mut f64) {
+            use $module as model;
+            // SAFETY: as documented above.
+            unsafe { write_matrix(minv, &model::mass_matrix_inverse(&read(q))) }
+        }
+
+        /// `(qdd, d qdd / d q, d qdd / d qd, M^-1)` at `(q, qd, tau)`.
+        ///
+        /// # Safety
+        /// `q`, `qd`, `tau`, `qdd` point to `N` doubles, `dq`, `dqd`, `minv` to `N * N`.
+        #[no_mangle]
+        pub unsafe extern "C" fn $dfd(
+            q: *const f64,
+            qd: *const f64,
+            tau: *const f64,
+            qdd: *mut f64,
+            dq: *mut f64,
+            dqd: *mut f64,
+            minv: *mut f64,
+        ) {
+            use $module as model;
+            // SAFETY: as documented above.
+            unsafe {
+                let (a, b, c, d) = fcm_runtime::dynamics::forward_dynamics_derivatives(
+                    &model::Model,
+                    &read(q),
+                    &read(qd),
+                    &read(tau),
+                );
+                write_vector(qdd, &a);
+                write_matrix(dq, &b);
+                write_matrix(dqd, &c);
+                write_matrix(minv, &d);
+            }
+        }
+    };
+}
+
+export_derivatives!(
+    fcm_test_models::fcm,
+    fcm_cannon_did,
+    fcm_cannon_fd,
+    fcm_cannon_minv,
+    fcm_cannon_dfd
+);
+export_derivatives!(
+    fcm_test_models::puma560,
+    fcm_puma560_did,
+    fcm_puma560_fd,
+    fcm_puma560_minv,
+    fcm_puma560_dfd
+);
+export_derivatives!(
+    fcm_test_models::panda,
+    fcm_panda_did,
+    fcm_panda_fd,
+    fcm_panda_minv,
+    fcm_panda_dfd
+);
+export_derivatives!(
+    fcm_test_models::ur5,
+    fcm_ur5_did,
+    fcm_ur5_fd,
+    fcm_ur5_minv,
+    fcm_ur5_dfd
+);
+export_derivatives!(
+    panda_urdf,
+    fcm_panda_urdf_did,
+    fcm_panda_urdf_fd,
+    fcm_panda_urdf_minv,
+    fcm_panda_urdf_dfd
+);
 
 export!(
     fcm_test_models::fcm,
