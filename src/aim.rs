@@ -15,7 +15,7 @@ pub struct AimArgs {
     /// The fire, in the base frame: X,Y,Z in m, or with units ("12 m,3 m,50 cm").
     #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
     pub target: String,
-    /// The scenario file whose [jet] gives the exit speed (and whose model, gravity).
+    /// The scenario file whose `[jet]` gives the exit speed (and whose model, gravity).
     #[arg(long, default_value = "models/scenarios.toml")]
     pub scenarios: PathBuf,
     /// Override the jet's exit speed, e.g. "14 m/s".

@@ -96,8 +96,10 @@ pub enum Command {
         /// Joint accelerations (default: zeros).
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
         qdd: Vec<f64>,
-        /// Joint torques (N m or N): also forward dynamics and its derivatives (keys qdd,
-        /// Minv, dqdd_dq, dqdd_dqd).
+        /// Joint torques (N m or N): also the rigid-body forward dynamics under them and its
+        /// derivatives (keys qdd: the accelerations they give, Minv, dqdd_dq, dqdd_dqd,
+        /// taken at those accelerations; tau, dtau_dq and dtau_dqd stay the inverse dynamics
+        /// at --qdd). Drive-train friction is not subtracted (`fcm linearize` includes it).
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
         tau: Vec<f64>,
         /// Print JSON (keys M, C, Cqd, G, T, tau, dtau_dq, dtau_dqd, tool_position,
@@ -343,6 +345,16 @@ pub fn run(cli: Cli) -> Result<String, Failure> {
                 Some(state("--tau", tau, n)?)
             };
             let d = derive_checked(&m, &DeriveOptions::default())?;
+            if tau.is_some() && !crate::evaluate::mass_matrix_is_positive_definite(&d, &q) {
+                return Err(Failure(format!(
+                    "error: M(q) is not positive definite at q = [{}]: forward dynamics (--tau) \
+                     does not exist there",
+                    q.iter()
+                        .map(|x| format!("{x:e}"))
+                        .collect::<Vec<_>>()
+                        .join(",")
+                )));
+            }
             let e = evaluate(&d, &q, &qd, &qdd, tau.as_deref());
             if let Some((name, index, x)) = e.first_non_finite() {
                 let show = |v: &[f64]| {
@@ -467,12 +479,12 @@ pub(crate) fn write_output(
 /// The operation-count table of `fcm emit --stats`.
 pub fn stats_table(counts: &[(String, fcm_codegen::OpCounts)]) -> String {
     let mut out = format!(
-        "{:<24} {:>7} {:>7} {:>5} {:>5} {:>5} {:>5} {:>5}\n",
+        "{:<28} {:>7} {:>7} {:>5} {:>5} {:>5} {:>5} {:>5}\n",
         "function", "mul", "add", "neg", "div", "sin", "cos", "sqrt"
     );
     for (name, c) in counts {
         out.push_str(&format!(
-            "{:<24} {:>7} {:>7} {:>5} {:>5} {:>5} {:>5} {:>5}\n",
+            "{:<28} {:>7} {:>7} {:>5} {:>5} {:>5} {:>5} {:>5}\n",
             name, c.mul, c.add, c.neg, c.div, c.sin, c.cos, c.sqrt
         ));
     }

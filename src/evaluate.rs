@@ -58,6 +58,27 @@ pub struct FdDerivatives {
     pub minv: Vec<Vec<f64>>,
 }
 
+/// One row of numbers as `fcm eval` and `fcm linearize` print them: `%14.8e` each, an exact
+/// zero without its sign.
+pub(crate) fn text_row(v: &[f64]) -> String {
+    v.iter()
+        .map(|x| format!("{:>14.8e}", x + 0.0))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// `true` if `M(q)` is positive definite (a Cholesky factorisation of it exists): where it
+/// is not, forward dynamics, `M^-1` and their derivatives do not exist.
+pub fn mass_matrix_is_positive_definite(d: &Derivation, q: &[f64]) -> bool {
+    let n = d.dof;
+    let flat: Vec<fcm_symbolic::Id> = d.mass_matrix.iter().flatten().copied().collect();
+    let m = d.evaluate(&flat, q, &vec![0.0; n], &vec![0.0; n], &[0.0; 3]);
+    m.iter().all(|x| x.is_finite())
+        && nalgebra::DMatrix::from_row_slice(n, n, &m)
+            .cholesky()
+            .is_some()
+}
+
 /// The derivatives of forward dynamics at `(q, qd, tau)`, from the derivation's
 /// `forward_dynamics`, `mass_matrix_inverse` and the inverse dynamics' derivatives at the
 /// accelerations it gives (as `fcm_runtime::dynamics::forward_dynamics_derivatives`).
@@ -185,13 +206,7 @@ impl Evaluation {
     pub fn to_text(&self) -> String {
         use std::fmt::Write as _;
         let mut out = String::new();
-        let row = |v: &[f64]| {
-            v.iter()
-                // + 0.0: an exact zero prints without its sign
-                .map(|x| format!("{:>14.8e}", x + 0.0))
-                .collect::<Vec<_>>()
-                .join(" ")
-        };
+        let row = text_row;
         for q in self.matrices() {
             let _ = writeln!(out, "{} =", q.key);
             for r in q.rows() {

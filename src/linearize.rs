@@ -5,7 +5,9 @@ use nalgebra::DMatrix;
 use serde::ser::{Serialize, SerializeMap, Serializer};
 
 use crate::cli::{derive_checked, load, state, Failure, ModelArgs};
-use crate::evaluate::{forward_dynamics_derivatives, FdDerivatives};
+use crate::evaluate::{
+    forward_dynamics_derivatives, mass_matrix_is_positive_definite, text_row, FdDerivatives,
+};
 use fcm_dynamics::DeriveOptions;
 
 /// The arguments of `fcm linearize`.
@@ -25,8 +27,8 @@ pub struct LinearizeArgs {
     /// Joint velocities (default: zeros).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub qd: Vec<f64>,
-    /// Joint torques, N m or N (default: `C(q, qd) qd + G(q)`, which holds the state at zero
-    /// acceleration: an equilibrium where `qd = 0`).
+    /// Joint torques, N m or N (default: `C(q, qd) qd + G(q)` plus the drive trains'
+    /// friction, which holds the state at zero acceleration: an equilibrium where `qd = 0`).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub tau: Vec<f64>,
     /// Also the discrete matrices for this sample time, s, with zero-order hold on `tau`.
@@ -57,8 +59,14 @@ pub struct Linearization {
     pub discrete: Option<(f64, DMatrix<f64>, DMatrix<f64>)>,
 }
 
-/// `A` and `B` from the derivatives of forward dynamics.
-pub fn continuous(fd: &FdDerivatives) -> (DMatrix<f64>, DMatrix<f64>) {
+/// The largest `|[A B] dt|` (sum of the entries' magnitudes) [`Linearization::discretize`]
+/// takes: beyond, the exponential overflows `f64` for any system that is not strongly
+/// damped, and a sample time that long is not one.
+pub const MAX_EXPONENT_NORM: f64 = 1e6;
+
+/// `A` and `B` from the derivatives of the rigid-body forward dynamics and the derivative
+/// `d friction_j / d qd_j` of each joint's friction.
+pub fn continuous(fd: &FdDerivatives, dfriction: &[f64]) -> (DMatrix<f64>, DMatrix<f64>) {
     let n = fd.qdd.len();
     let mut a = DMatrix::zeros(2 * n, 2 * n);
     let mut b = DMatrix::zeros(2 * n, n);
@@ -66,11 +74,25 @@ pub fn continuous(fd: &FdDerivatives) -> (DMatrix<f64>, DMatrix<f64>) {
         a[(i, n + i)] = 1.0;
         for j in 0..n {
             a[(n + i, j)] = fd.dqdd_dq[i][j];
-            a[(n + i, n + j)] = fd.dqdd_dqd[i][j];
+            a[(n + i, n + j)] = fd.dqdd_dqd[i][j] - fd.minv[i][j] * dfriction[j];
             b[(n + i, j)] = fd.minv[i][j];
         }
     }
     (a, b)
+}
+
+/// The drive trains' friction at `qd` and its derivatives `d friction_j / d qd_j` (zero for
+/// a joint without a drive train).
+pub fn friction(chain: &fcm_model::Chain, qd: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    qd.iter()
+        .enumerate()
+        .map(|(j, &v)| {
+            chain
+                .drives
+                .get(j)
+                .map_or((0.0, 0.0), |d| (d.friction(v), d.friction_derivative(v)))
+        })
+        .unzip()
 }
 
 /// Zero-order-hold discretisation: `(Ad, Bd)` from the exponential of the augmented matrix
@@ -91,24 +113,27 @@ pub fn zero_order_hold(
     )
 }
 
-/// Linearises at `(q, qd, tau)`; `tau = None` takes `C qd + G`.
+/// Linearises `M(q) qdd + C(q, qd) qd + G(q) + friction(qd) = tau` (the friction of the
+/// chain's drive trains) at `(q, qd, tau)`; `tau = None` takes `C qd + G + friction`.
+/// Continuous only: [`Linearization::discretize`] adds the discrete matrices.
 pub fn linearize(
     d: &fcm_dynamics::Derivation,
+    chain: &fcm_model::Chain,
     q: &[f64],
     qd: &[f64],
     tau: Option<&[f64]>,
-    dt: Option<f64>,
 ) -> Linearization {
+    let (f, df) = friction(chain, qd);
     let tau = match tau {
         Some(t) => t.to_vec(),
-        None => d.evaluate(&d.bias, q, qd, &vec![0.0; q.len()], &[0.0; 3]),
+        None => {
+            let bias = d.evaluate(&d.bias, q, qd, &vec![0.0; q.len()], &[0.0; 3]);
+            bias.iter().zip(&f).map(|(b, f)| b + f).collect()
+        }
     };
-    let fd = forward_dynamics_derivatives(d, q, qd, &tau);
-    let (a, b) = continuous(&fd);
-    let discrete = dt.map(|dt| {
-        let (ad, bd) = zero_order_hold(&a, &b, dt);
-        (dt, ad, bd)
-    });
+    let rigid: Vec<f64> = tau.iter().zip(&f).map(|(t, f)| t - f).collect();
+    let fd = forward_dynamics_derivatives(d, q, qd, &rigid);
+    let (a, b) = continuous(&fd, &df);
     Linearization {
         q: q.to_vec(),
         qd: qd.to_vec(),
@@ -116,7 +141,7 @@ pub fn linearize(
         qdd: fd.qdd,
         a,
         b,
-        discrete,
+        discrete: None,
     }
 }
 
@@ -143,16 +168,36 @@ impl Serialize for Linearization {
 }
 
 impl Linearization {
+    /// Adds the zero-order-hold matrices for sample time `dt`; refuses (saying why) a `dt`
+    /// for which `|[A B] dt|` is not finite or exceeds [`MAX_EXPONENT_NORM`], or whose
+    /// matrices overflow.
+    pub fn discretize(&mut self, dt: f64) -> Result<(), String> {
+        let norm = (self.a.iter().chain(self.b.iter()))
+            .map(|x| x.abs())
+            .sum::<f64>()
+            * dt;
+        if norm.is_nan() || norm > MAX_EXPONENT_NORM {
+            return Err(format!(
+                "--dt {dt:e} s is too long for this state: |[A B] dt| = {norm:e} (the sum of its \
+                 entries' magnitudes) exceeds {MAX_EXPONENT_NORM:e}, where the matrix \
+                 exponential overflows f64; use a shorter sample time"
+            ));
+        }
+        let (ad, bd) = zero_order_hold(&self.a, &self.b, dt);
+        if !ad.iter().chain(bd.iter()).all(|x| x.is_finite()) {
+            return Err(format!(
+                "the discrete matrices for --dt {dt:e} s overflow f64 at this state; use a \
+                 shorter sample time"
+            ));
+        }
+        self.discrete = Some((dt, ad, bd));
+        Ok(())
+    }
+
     /// A human-readable rendering.
     pub fn to_text(&self) -> String {
         use std::fmt::Write as _;
-        let line = |v: &[f64]| {
-            v.iter()
-                // + 0.0: an exact zero prints without its sign
-                .map(|x| format!("{:>14.8e}", x + 0.0))
-                .collect::<Vec<_>>()
-                .join(" ")
-        };
+        let line = text_row;
         let mut out = String::new();
         let _ = writeln!(
             out,
@@ -198,18 +243,28 @@ pub fn run(args: LinearizeArgs) -> Result<String, Failure> {
         }
     }
     let d = derive_checked(&m, &DeriveOptions::default())?;
-    let l = linearize(&d, &q, &qd, tau.as_deref(), args.dt);
+    if !mass_matrix_is_positive_definite(&d, &q) {
+        return Err(Failure(format!(
+            "error: M(q) is not positive definite at q = [{}]: forward dynamics, and so its \
+             linearisation, does not exist there",
+            q.iter()
+                .map(|x| format!("{x:e}"))
+                .collect::<Vec<_>>()
+                .join(",")
+        )));
+    }
+    let mut l = linearize(&d, &m.chain, &q, &qd, tau.as_deref());
     let finite = |m: &DMatrix<f64>| m.iter().all(|x| x.is_finite());
-    let discrete_finite = l
-        .discrete
-        .as_ref()
-        .is_none_or(|(_, ad, bd)| finite(ad) && finite(bd));
-    if !(finite(&l.a) && finite(&l.b) && discrete_finite && l.qdd.iter().all(|x| x.is_finite())) {
+    if !(finite(&l.a) && finite(&l.b) && l.qdd.iter().all(|x| x.is_finite())) {
         return Err(Failure(
             "error: the linearisation is not finite at this state: an intermediate result \
-             overflowed f64 (or the sample time is too long for the exponential)"
+             overflowed f64"
                 .to_string(),
         ));
+    }
+    if let Some(dt) = args.dt {
+        l.discretize(dt)
+            .map_err(|e| Failure(format!("error: {e}")))?;
     }
     if args.json {
         let mut s = serde_json::to_string_pretty(&l).map_err(|e| Failure(e.to_string()))?;

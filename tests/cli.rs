@@ -292,6 +292,32 @@ fn linearize_agrees_with_the_dynamics_and_with_integration() {
             ][..],
             "--tau contains NaN",
         ),
+        (
+            &[
+                "linearize",
+                "--model",
+                user.as_str(),
+                "--q",
+                "0,0",
+                "--qd",
+                "1e55,1e55",
+                "--dt",
+                "1",
+            ][..],
+            "is too long for this state",
+        ),
+        (
+            &[
+                "linearize",
+                "--model",
+                user.as_str(),
+                "--q",
+                "0,0",
+                "--dt",
+                "1e45",
+            ][..],
+            "is too long for this state",
+        ),
     ] {
         let out = fcm(args);
         assert!(!out.status.success(), "{args:?} succeeded");
@@ -299,6 +325,124 @@ fn linearize_agrees_with_the_dynamics_and_with_integration() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains(want), "{args:?}: {err}");
     }
+}
+
+/// `fcm linearize` on a model with drive trains linearises the plant with their friction,
+/// `M qdd + C qd + G + friction(qd) = tau`: its `A` against differences of the generated
+/// `forward_dynamics` and `joint_friction`, and its default torque holding the state at zero
+/// acceleration.
+#[test]
+fn linearize_includes_the_drive_trains_friction() {
+    use fcm_test_models::drives as generated;
+    let (q, qd) = ([0.3, -0.7, 0.2, 0.5], [0.8, -1.1, 0.05, 2.0]);
+    let out = fcm(&[
+        "linearize",
+        "--model",
+        "tests/models/drives.toml",
+        "--q",
+        &list(&q),
+        "--qd",
+        &list(&qd),
+        "--json",
+    ]);
+    let v = parse(&out);
+    let row = |x: &serde_json::Value| -> Vec<f64> {
+        x.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let a: Vec<Vec<f64>> = v["A"].as_array().unwrap().iter().map(row).collect();
+    let tau: [f64; 4] = row(&v["tau"]).try_into().unwrap();
+    let qdd = |q: &[f64; 4], qd: &[f64; 4]| -> [f64; 4] {
+        let f = generated::joint_friction(qd);
+        generated::forward_dynamics(q, qd, &std::array::from_fn(|i| tau[i] - f[i]))
+    };
+    assert!(
+        qdd(&q, &qd).iter().all(|x| x.abs() < 1e-10),
+        "the default torque holds the state: {:?}",
+        qdd(&q, &qd)
+    );
+    assert!(
+        generated::joint_friction(&qd).iter().any(|f| f.abs() > 0.1),
+        "the state moves the friction"
+    );
+    let h = 1e-6;
+    for j in 0..8 {
+        let (mut xp, mut xm) = ((q, qd), (q, qd));
+        if j < 4 {
+            xp.0[j] += h;
+            xm.0[j] -= h;
+        } else {
+            xp.1[j - 4] += h;
+            xm.1[j - 4] -= h;
+        }
+        let (fp, fm) = (qdd(&xp.0, &xp.1), qdd(&xm.0, &xm.1));
+        for (i, row) in a[4..].iter().enumerate() {
+            let fd = (fp[i] - fm[i]) / (2.0 * h);
+            assert!(
+                (row[j] - fd).abs() < 1e-6 * fd.abs().max(1.0),
+                "A[{}][{j}] = {} vs {fd}",
+                4 + i,
+                row[j]
+            );
+        }
+    }
+}
+
+/// A model whose `M` is singular everywhere (the tip link has neither mass nor inertia):
+/// forward dynamics does not exist, and `fcm eval --tau` and `fcm linearize` say so instead
+/// of printing the finite numbers that `0^-1 = 0` would give.
+#[test]
+fn a_singular_mass_matrix_has_no_forward_dynamics() {
+    let text = std::fs::read_to_string(root().join(PAPER_MODEL)).unwrap();
+    let (mut links, mut out) = (0, String::new());
+    for line in text.lines() {
+        links += usize::from(line.trim() == "[[links]]");
+        let line = if links == 2 && line.starts_with("mass =") {
+            "mass = \"0 kg\"".to_string()
+        } else if links == 2 && line.starts_with("inertia =") {
+            "inertia = { ixx = \"0 kg m^2\", iyy = \"0 kg m^2\", izz = \"0 kg m^2\", ixy = \"0 kg m^2\", ixz = \"0 kg m^2\", iyz = \"0 kg m^2\" }".to_string()
+        } else {
+            line.to_string()
+        };
+        out.push_str(&line);
+        out.push('\n');
+    }
+    let dir = std::env::temp_dir().join(format!("fcm-cli-singular-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("scratch folder");
+    let path = dir.join("singular.toml");
+    std::fs::write(&path, out).unwrap();
+    let path = path.display().to_string();
+    for args in [
+        &[
+            "eval",
+            "--model",
+            path.as_str(),
+            "--q",
+            "0.3,-0.2",
+            "--tau",
+            "1,2",
+        ][..],
+        &["linearize", "--model", path.as_str(), "--q", "0.3,-0.2"][..],
+    ] {
+        let out = fcm(args);
+        assert!(!out.status.success(), "{args:?} succeeded");
+        assert!(out.stdout.is_empty(), "{args:?} printed output");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains("M(q) is not positive definite"),
+            "{args:?}: {err}"
+        );
+    }
+    // the generated code gives NaN where 1/D_k is needed (sqrt(-1), not 0)
+    let model = fcm_model::load_model(std::path::Path::new(&path)).unwrap();
+    let code = fcm_codegen::generate_model(&model, "singular")
+        .unwrap()
+        .code;
+    assert!(code.contains("R::lit(-1.0).sqrt()"), "{code}");
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

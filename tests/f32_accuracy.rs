@@ -155,7 +155,7 @@ macro_rules! accuracy {
                 let mut table = format!(
                     "\nf32 accuracy of {name} ({N} joints, {STATES} states): \
                      max|f32 - f64| / max|f64|, and the worst entry relative to its own scale\n\
-                     {:<24} {:>12} {:>12}  {}\n",
+                     {:<28} {:>12} {:>12}  {}\n",
                     "function", "error/scale", "worst entry", "entry"
                 );
                 let mut failures = Vec::new();
@@ -163,7 +163,7 @@ macro_rules! accuracy {
                     let (k, e) = row.worst_entry();
                     let entry = entry_name(row.function, N, k);
                     table += &format!(
-                        "{:<24} {:>12.2e} {:>12.2e}  {entry}\n",
+                        "{:<28} {:>12.2e} {:>12.2e}  {entry}\n",
                         row.function,
                         row.relative(),
                         e

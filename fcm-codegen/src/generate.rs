@@ -215,13 +215,13 @@ pub fn generate(d: &Derivation, info: &ModuleInfo) -> GeneratedCode {
     let _ = writeln!(code, "// Operation counts per function:");
     let _ = writeln!(
         code,
-        "// {:<24} {:>6} {:>6} {:>5} {:>5} {:>5} {:>5} {:>5}",
+        "// {:<28} {:>6} {:>6} {:>5} {:>5} {:>5} {:>5} {:>5}",
         "function", "mul", "add", "neg", "div", "sin", "cos", "sqrt"
     );
     for (name, c) in &counts {
         let _ = writeln!(
             code,
-            "// {:<24} {:>6} {:>6} {:>5} {:>5} {:>5} {:>5} {:>5}",
+            "// {:<28} {:>6} {:>6} {:>5} {:>5} {:>5} {:>5} {:>5}",
             name, c.mul, c.add, c.neg, c.div, c.sin, c.cos, c.sqrt
         );
     }

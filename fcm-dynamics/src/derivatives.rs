@@ -2,11 +2,13 @@
 //! and `tau`: the derivatives of the inverse dynamics, forward dynamics by a straight-line
 //! factorisation of `M`, `M^-1` and `Jdot qd` of the tool point.
 //!
-//! The derivatives are forward-mode differentiation of the expression graph that `tau`
-//! already is (the recursive Newton-Euler temporaries, or the closed forms of short
-//! chains): each temporary `t` gets one temporary `dt/dx` per variable `x`, built from the
-//! temporaries `t` is built from, so the derivatives share every subexpression with `tau`
-//! and with each other, and their size grows like `n` times that of `tau`.
+//! The derivatives in `q` (of `tau`, and of the tool point's velocity for `Jdot qd`) are
+//! forward-mode differentiation of the expression graph that `tau` already is (the
+//! recursive Newton-Euler temporaries, or the closed forms of short chains): each temporary
+//! `t` gets one temporary `dt/dx` per variable `x`, built from the temporaries `t` is built
+//! from, so the derivatives share every subexpression with `tau` and with each other, and
+//! their size grows like `n` times that of `tau`. (`d tau / d qd` needs none of this: it is
+//! `2 C`, see [`crate::Derivation::dtau_dqd`].)
 //!
 //! Forward dynamics factors `M = L^T D L` (Featherstone's LTDL, from the tip: no fill-in
 //! for branch-induced sparsity) symbolically, so an entry of `M` that is structurally zero
@@ -146,13 +148,22 @@ pub(crate) fn jacobian(
 
 /// `M = L^T D L` by Featherstone's LTDL (RBDA, Table 6.3) on the lower triangle of `m`:
 /// `l[i][j]` (`j < i`) the unit lower-triangular factor's entries, `inv_d[i] = 1 / D_i`.
-/// Every entry a temporary; structurally zero entries of `M` stay zero.
+/// Every entry a temporary; structurally zero entries of `M` stay zero. A pivot that is
+/// identically zero (`M` singular at every `q`) gives `inv_d[i] = NaN`.
 pub(crate) fn ltdl(b: &mut Builder, fresh: Fresh, m: &[Vec<Id>]) -> (Vec<Vec<Id>>, Vec<Id>) {
     let n = m.len();
     let mut h: Vec<Vec<Id>> = (0..n).map(|i| m[i][..=i].to_vec()).collect();
     let mut inv_d = vec![b.ar.int(0); n];
     for k in (0..n).rev() {
-        let inv = b.ar.pow(h[k][k], -1);
+        let inv = if b.ar.is_zero(h[k][k]) {
+            // M is singular at every q (a joint that moves no mass, inertia or armature): no
+            // factorisation exists, and 0^-1 would fold to 0. sqrt(-1) makes whatever needs
+            // 1/D_k NaN at run time, as a numeric solve reports it
+            let minus_one = b.ar.int(-1);
+            b.ar.sqrt(minus_one)
+        } else {
+            b.ar.pow(h[k][k], -1)
+        };
         inv_d[k] = fresh.freeze_power(b, inv);
         for i in (0..k).rev() {
             if b.ar.is_zero(h[k][i]) {

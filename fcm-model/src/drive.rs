@@ -102,6 +102,14 @@ impl Drive {
             + self.coulomb_friction.to_f64() * v / (v * v + vs * vs).sqrt()
     }
 
+    /// `d friction / d v` at joint speed `v` ([`Drive::friction`]):
+    /// `F_v + F_c v_s^2 / (v^2 + v_s^2)^(3/2)`.
+    pub fn friction_derivative(&self, v: f64) -> f64 {
+        let vs = self.friction_smoothing.to_f64();
+        let r = v * v + vs * vs;
+        self.viscous_friction.to_f64() + self.coulomb_friction.to_f64() * vs * vs / (r * r.sqrt())
+    }
+
     /// The total reduction `N`, the product of the stages' ratios (1 without stages).
     pub fn ratio(&self) -> Number {
         self.stages.iter().fold(Number::ONE, |n, s| n.mul(s.ratio))
