@@ -1,5 +1,5 @@
 //! The paper's appendix as a plant: its equations of motion exactly as printed (the readings
-//! [`errata::APPENDIX_READINGS`] names), `M_app(q) qdd + C_app(q, qd) qd + G_app(q) = tau`,
+//! [`crate::errata::APPENDIX_READINGS`] names), `M_app(q) qdd + C_app(q, qd) qd + G_app(q) = tau`,
 //! for `fcm simulate --plant appendix`. If the report's diagnosis is right, the paper's own
 //! figures come out of this plant, not out of the correct one.
 

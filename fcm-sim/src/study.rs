@@ -19,7 +19,7 @@
 //!
 //! A link's mass, and every Monte Carlo perturbation, changes the plant only: the
 //! controller's model stays the nominal one. The plant is then a
-//! [`ParametricPlant`](crate::parametric::ParametricPlant) (the generated regressor with
+//! [`ParametricPlant`] (the generated regressor with
 //! other parameters).
 
 use std::sync::atomic::{AtomicUsize, Ordering};
