@@ -363,8 +363,12 @@ pub fn run(cli: Cli) -> Result<String, Failure> {
                         .collect::<Vec<_>>()
                         .join(",")
                 };
+                let tau = tau
+                    .as_deref()
+                    .map(|t| format!(", tau = [{}]", show(t)))
+                    .unwrap_or_default();
                 return Err(Failure(format!(
-                    "error: {name}{index} evaluates to {x} at q = [{}], qd = [{}], qdd = [{}]: \
+                    "error: {name}{index} evaluates to {x} at q = [{}], qd = [{}], qdd = [{}]{tau}: \
                      an intermediate result overflowed f64 at this state, so no number is \
                      printed (the exact value may well be finite)",
                     show(&q),
