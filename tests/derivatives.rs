@@ -271,16 +271,4 @@ macro_rules! derivatives {
     )*};
 }
 
-derivatives!(
-    fcm,
-    rrr_modified,
-    stanford_like,
-    puma560,
-    panda,
-    fcm_recursive,
-    rrr_modified_recursive,
-    stanford_like_recursive,
-    ur5,
-    mixed,
-    drives
-);
+fcm_test_models::checked_models!(derivatives);

@@ -259,16 +259,4 @@ macro_rules! physics {
     )*};
 }
 
-physics!(
-    fcm,
-    rrr_modified,
-    stanford_like,
-    puma560,
-    panda,
-    fcm_recursive,
-    rrr_modified_recursive,
-    stanford_like_recursive,
-    ur5,
-    mixed,
-    drives
-);
+fcm_test_models::checked_models!(physics);

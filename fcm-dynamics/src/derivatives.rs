@@ -17,7 +17,7 @@
 
 use std::collections::HashMap;
 
-use fcm_symbolic::{Id, Node, Number, Var};
+use fcm_symbolic::{Id, Var};
 
 use crate::builder::Builder;
 
@@ -54,79 +54,9 @@ impl Fresh {
     }
 }
 
-/// `d id / d v`, each derivative of an opaque temporary itself a temporary.
-pub(crate) fn derivative(
-    b: &mut Builder,
-    fresh: Fresh,
-    id: Id,
-    v: Var,
-    memo: &mut HashMap<(Id, Var), Id>,
-) -> Id {
-    if let Some(&d) = memo.get(&(id, v)) {
-        return d;
-    }
-    let d = match b.ar.node(id).clone() {
-        Node::Num(_) => b.ar.int(0),
-        Node::Var(w) => b.ar.int(i128::from(w == v)),
-        Node::Sum(_, terms) => {
-            let mut parts = Vec::with_capacity(terms.len());
-            for &(t, k) in terms.iter() {
-                let dt = derivative(b, fresh, t, v, memo);
-                if !b.ar.is_zero(dt) {
-                    parts.push((dt, k));
-                }
-            }
-            b.ar.linear_combination(&parts)
-        }
-        Node::Product(k, factors) => {
-            let mut parts = Vec::new();
-            for i in 0..factors.len() {
-                let (base, e) = factors[i];
-                let db = derivative(b, fresh, base, v, memo);
-                if b.ar.is_zero(db) {
-                    continue;
-                }
-                let mut fs: Vec<Id> = Vec::with_capacity(factors.len() + 1);
-                for (j, &(bj, ej)) in factors.iter().enumerate() {
-                    let p = b.ar.pow(bj, if j == i { e - 1 } else { ej });
-                    fs.push(p);
-                }
-                fs.push(db);
-                let term = b.ar.product(&fs);
-                parts.push((term, k.mul(Number::int(i128::from(e)))));
-            }
-            b.ar.linear_combination(&parts)
-        }
-        Node::Sin(x) => {
-            let dx = derivative(b, fresh, x, v, memo);
-            let c = b.ar.cos(x);
-            b.ar.mul(c, dx)
-        }
-        Node::Cos(x) => {
-            let dx = derivative(b, fresh, x, v, memo);
-            let s = b.ar.sin(x);
-            let p = b.ar.mul(s, dx);
-            b.ar.neg(p)
-        }
-        Node::Sqrt(x) => {
-            let dx = derivative(b, fresh, x, v, memo);
-            let r = b.ar.sqrt(x);
-            let inv = b.ar.pow(r, -1);
-            let p = b.ar.mul(dx, inv);
-            b.ar.scale(p, Number::ratio(1, 2))
-        }
-    };
-    let d = if b.ar.is_opaque(id) {
-        fresh.freeze(b, d)
-    } else {
-        d
-    };
-    memo.insert((id, v), d);
-    d
-}
-
 /// The Jacobian `d f_i / d x_j` of expressions `f` with respect to symbols `x`, row `i`,
-/// each entry simplified.
+/// each entry simplified; the derivative of each opaque temporary is a temporary itself
+/// ([`fcm_symbolic::Arena::diff_with`]).
 pub(crate) fn jacobian(
     b: &mut Builder,
     fresh: Fresh,
@@ -134,16 +64,26 @@ pub(crate) fn jacobian(
     x: &[Var],
     memo: &mut HashMap<(Id, Var), Id>,
 ) -> Vec<Vec<Id>> {
-    f.iter()
-        .map(|&fi| {
-            x.iter()
-                .map(|&xj| {
-                    let d = derivative(b, fresh, fi, xj, memo);
-                    b.s(d)
-                })
-                .collect()
-        })
-        .collect()
+    let mut d = vec![Vec::with_capacity(x.len()); f.len()];
+    for (row, &fi) in d.iter_mut().zip(f) {
+        for &xj in x {
+            // the arena differentiates while the builder freezes: the builder lends its arena
+            // to the differentiation and takes it back for each freeze
+            let mut ar = std::mem::take(&mut b.ar);
+            let e = ar.diff_with(fi, xj, memo, &mut |ar, node, e| {
+                if !ar.is_opaque(node) {
+                    return e;
+                }
+                std::mem::swap(ar, &mut b.ar);
+                let r = fresh.freeze(b, e);
+                std::mem::swap(ar, &mut b.ar);
+                r
+            });
+            b.ar = ar;
+            row.push(b.s(e));
+        }
+    }
+    d
 }
 
 /// `M = L^T D L` by Featherstone's LTDL (RBDA, Table 6.3) on the lower triangle of `m`:

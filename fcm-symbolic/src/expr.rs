@@ -490,7 +490,23 @@ impl Arena {
 
     /// `d id / d v`, memoised across calls.
     pub fn diff(&mut self, id: Id, v: Var) -> Id {
-        if let Some(&d) = self.diff_memo.get(&(id, v)) {
+        let mut memo = std::mem::take(&mut self.diff_memo);
+        let d = self.diff_with(id, v, &mut memo, &mut |_, _, d| d);
+        self.diff_memo = memo;
+        d
+    }
+
+    /// [`Arena::diff`] with the caller's memo, and `finish(arena, node, d)` applied to the
+    /// derivative `d` of every node before it is memoised and used by the nodes above (to
+    /// make the derivative of a temporary a temporary of its own, say).
+    pub fn diff_with(
+        &mut self,
+        id: Id,
+        v: Var,
+        memo: &mut HashMap<(Id, Var), Id>,
+        finish: &mut dyn FnMut(&mut Arena, Id, Id) -> Id,
+    ) -> Id {
+        if let Some(&d) = memo.get(&(id, v)) {
             return d;
         }
         let d = match self.node(id).clone() {
@@ -499,7 +515,7 @@ impl Arena {
             Node::Sum(_, terms) => {
                 let mut parts = Vec::with_capacity(terms.len());
                 for &(t, k) in terms.iter() {
-                    let dt = self.diff(t, v);
+                    let dt = self.diff_with(t, v, memo, finish);
                     parts.push((dt, k));
                 }
                 self.linear_combination(&parts)
@@ -508,7 +524,7 @@ impl Arena {
                 let mut parts = Vec::new();
                 for i in 0..factors.len() {
                     let (b, e) = factors[i];
-                    let db = self.diff(b, v);
+                    let db = self.diff_with(b, v, memo, finish);
                     if self.is_zero(db) {
                         continue;
                     }
@@ -529,25 +545,26 @@ impl Arena {
                 self.linear_combination(&parts)
             }
             Node::Sin(x) => {
-                let dx = self.diff(x, v);
+                let dx = self.diff_with(x, v, memo, finish);
                 let c = self.cos(x);
                 self.mul(c, dx)
             }
             Node::Cos(x) => {
-                let dx = self.diff(x, v);
+                let dx = self.diff_with(x, v, memo, finish);
                 let s = self.sin(x);
                 let p = self.mul(s, dx);
                 self.neg(p)
             }
             Node::Sqrt(x) => {
-                let dx = self.diff(x, v);
+                let dx = self.diff_with(x, v, memo, finish);
                 let r = self.sqrt(x);
                 let inv = self.pow(r, -1);
                 let p = self.mul(dx, inv);
                 self.scale(p, Number::ratio(1, 2))
             }
         };
-        self.diff_memo.insert((id, v), d);
+        let d = finish(self, id, d);
+        memo.insert((id, v), d);
         d
     }
 

@@ -145,3 +145,24 @@ pub mod fcm_paper {
     fcm_runtime::include_model!("fcm_paper");
     include!(concat!(env!("OUT_DIR"), "/fcm_paper_outputs.rs"));
 }
+
+/// Invokes the caller's macro `$m` with every generated module the cross-checks, physics
+/// and derivative tests run on: all but `fcm_paper`, the frozen copy of the user's model.
+#[macro_export]
+macro_rules! checked_models {
+    ($m:ident) => {
+        $m!(
+            fcm,
+            rrr_modified,
+            stanford_like,
+            puma560,
+            panda,
+            fcm_recursive,
+            rrr_modified_recursive,
+            stanford_like_recursive,
+            ur5,
+            mixed,
+            drives
+        );
+    };
+}
