@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use fcm_sim::plot::Formats;
 use fcm_sim::scenario::{load_scenarios, RawExperiment, Scenario};
-use fcm_sim::{run_all, write_outputs_as, MAX_TOTAL_SAMPLES};
+use fcm_sim::{run_all_to, run_streaming, write_streamed_outputs, Streamed};
 
 use crate::cli::Failure;
 
@@ -78,10 +78,11 @@ impl SimulateArgs {
 }
 
 /// The experiments on the links alone, run again on the appendix's equations as
-/// `<name>_appendix`.
+/// `<name>_appendix`, their CSVs streamed into `out`.
 fn run_appendix(
     scenarios: &[Scenario],
-) -> Result<(Vec<Scenario>, Vec<fcm_sim::trace::Trace>), Failure> {
+    out: &std::path::Path,
+) -> Result<(Vec<Scenario>, Vec<Streamed>), Failure> {
     let mut cases = Vec::new();
     for s in scenarios.iter().filter(|s| !s.drive_loop) {
         let plant = fcm_paper::appendix::AppendixPlant::load(&s.model_path)
@@ -91,8 +92,8 @@ fn run_appendix(
         cases.push((copy, plant));
     }
     let traces = fcm_sim::study::parallel_map(&cases, fcm_sim::study::threads(), |_, (s, p)| {
-        s.run_on(p, |_| {})
-            .map_err(|e| Failure(format!("error: experiment `{}`: {e}", s.name)))
+        run_streaming(s, out, |sink| s.run_on_into(p, |_| {}, sink))
+            .map_err(|e| Failure(format!("error: {e}")))
     })
     .into_iter()
     .collect::<Result<Vec<_>, _>>()?;
@@ -118,19 +119,6 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
         }
         scenarios.retain(|s| args.experiments.contains(&s.name));
     }
-    // Every trace is held until the figures are drawn: bound them together too.
-    let recorded: u64 = scenarios
-        .iter()
-        .map(Scenario::recorded_samples)
-        .fold(0, u64::saturating_add);
-    if recorded > MAX_TOTAL_SAMPLES {
-        return Err(Failure(format!(
-            "error: the {} selected experiments record {recorded} samples together; at most \
-             {MAX_TOTAL_SAMPLES} are held at once (about 2 GB)\n = help: select fewer with \
-             --experiment, shorten them (--duration) or lower --output-rate",
-            scenarios.len()
-        )));
-    }
     let appendix = match args.plant.as_deref() {
         None => false,
         Some("appendix") => true,
@@ -143,17 +131,18 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
         }
     };
     let started = Instant::now();
-    let mut traces =
-        run_all(&scenarios, std::io::stderr().is_terminal()).map_err(|e| Failure(e.to_string()))?;
+    // each CSV is streamed to the disk as its experiment runs, and put in place at the end
+    let mut runs = run_all_to(&scenarios, std::io::stderr().is_terminal(), &args.out)
+        .map_err(|e| Failure(e.to_string()))?;
     if appendix {
-        let (more, more_traces) = run_appendix(&scenarios)?;
+        let (more, more_runs) = run_appendix(&scenarios, &args.out)?;
         scenarios.extend(more);
-        traces.extend(more_traces);
+        runs.extend(more_runs);
     }
     let simulated = started.elapsed();
 
     let (summary, written) =
-        write_outputs_as(&scenarios, &traces, &args.out, formats).map_err(Failure)?;
+        write_streamed_outputs(&scenarios, runs, &args.out, formats).map_err(Failure)?;
     let output = started.elapsed() - simulated;
 
     let mut text = summary;

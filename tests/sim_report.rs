@@ -40,13 +40,13 @@ fn synthetic(
         trace.t.push(t);
         trace
             .q
-            .push(vec![q_des[0] - amp[0] * e, q_des[1] - amp[1] * e]);
-        trace.q_des.push(q_des);
-        trace.qd.push(vec![0.0, 0.0]);
-        trace.tau.push(vec![peak[0] * c, peak[1] * c]);
-        trace.tau_ext.push(vec![0.0, 0.0]);
+            .push(&[q_des[0] - amp[0] * e, q_des[1] - amp[1] * e]);
+        trace.q_des.push(&q_des);
+        trace.qd.push(&[0.0, 0.0]);
+        trace.tau.push(&[peak[0] * c, peak[1] * c]);
+        trace.tau_ext.push(&[0.0, 0.0]);
         if trace.controller.is_smc() {
-            trace.s.push(vec![0.0, 0.0]);
+            trace.s.push(&[0.0, 0.0]);
         }
     }
     trace
@@ -346,10 +346,10 @@ fn the_motors_section_answers_both_questions_from_the_traces() {
     let mut pd_jet = synthetic("pd_jet", "pd", "paper", [2e-4, 3e-4], [20.0, 18.0]);
     for (k, qd) in pd_jet.qd.iter_mut().enumerate() {
         let t = pd_jet.t[k];
-        *qd = vec![0.3 * (2.0 * PI * t).sin(); 2];
+        qd.fill(0.3 * (2.0 * PI * t).sin());
     }
     for r in pd_jet.tau_ext.iter_mut() {
-        *r = vec![12.0, 7.0];
+        r.copy_from_slice(&[12.0, 7.0]);
     }
     pd_jet.drives = Some(vec![worm_drive(0.06, 0.3), worm_drive(0.02, 0.2)]);
     let md = fcm_sim::summary::summary_markdown(&[pd_jet.clone()]);
@@ -376,7 +376,7 @@ fn the_summary_says_whether_s_reached_the_layer_and_what_the_jets_sign_changes()
     let mut smc = synthetic("smc_jet", "smc", "paper", [1e-4, 1e-4], [20.0, 18.0]);
     smc.boundary_layer = Some(vec![1.0, 0.01]);
     for r in &mut smc.s {
-        *r = vec![0.04, -0.02]; // inside phi = 1, beyond phi = 0.01
+        r.copy_from_slice(&[0.04, -0.02]); // inside phi = 1, beyond phi = 0.01
     }
     let pd = synthetic("pd_jet", "pd", "paper", [1e-4, 2e-4], [20.0, 18.0]);
     let pd_rev = synthetic(

@@ -209,6 +209,7 @@ fn settings1(duration: f64, sampling: Sampling, integrator: Integrator) -> Setti
         joint_limits: None,
         initial_state: None,
         record_every: 1,
+        keep_at_most: 0,
     }
 }
 
@@ -697,6 +698,224 @@ fn decimated_recording_keeps_every_figure() {
         let (a, b) = (part.rms_error(j), rows_only.rms_error(j));
         assert!((a - b).abs() <= 1e-15 * b, "rms {a} vs {b}");
     }
+}
+
+/// A long run keeps a bounded number of samples in memory (every other one dropped as often
+/// as needed, on a regular grid), while every recorded sample reaches the sink in order: the
+/// streamed CSV is byte for byte the CSV of the whole trace, and the metrics are unchanged.
+#[test]
+fn a_long_run_keeps_bounded_memory_and_streams_every_sample() {
+    use std::ops::ControlFlow;
+    for name in ["smc_jet", "pd_jet"] {
+        let with_s = name.starts_with("smc");
+        let mut s = find(&shipped(with_duration("2 s")), name).clone();
+        s.settings.keep_at_most = 0;
+        let mut streamed_full = String::new();
+        let full = s
+            .run_into(|_| {}, &mut |x| {
+                fcm_sim::csv::push_sample(&mut streamed_full, x, with_s);
+                ControlFlow::Continue(())
+            })
+            .unwrap();
+        assert_eq!((full.len(), full.kept_every), (2_001, 1));
+        let whole = fcm_sim::csv::trace_csv(&full, 1);
+        let header = fcm_sim::csv::header(&full.joint_names, with_s);
+        assert_eq!(format!("{header}{streamed_full}"), whole, "{name}");
+        // (asked, held at most): odd limits are taken as the even one below, and at least 2
+        for (asked, bound) in [
+            (1, 2),
+            (2, 2),
+            (3, 2),
+            (63, 62),
+            (64, 64),
+            (2_000, 2_000),
+            (2_001, 2_000),
+            (2_002, 2_002),
+        ] {
+            s.settings.keep_at_most = asked;
+            let mut streamed = header.clone();
+            let kept = s
+                .run_into(|_| {}, &mut |x| {
+                    fcm_sim::csv::push_sample(&mut streamed, x, with_s);
+                    ControlFlow::Continue(())
+                })
+                .unwrap();
+            assert_eq!(
+                streamed, whole,
+                "{name}, {asked}: the sink sees every sample"
+            );
+            // the smallest power of 2 whose grid over the 2,001 samples fits in the bound
+            let every = (0..)
+                .map(|p| 1u64 << p)
+                .find(|e| 2_000 / e < bound as u64)
+                .unwrap();
+            assert_eq!(kept.kept_every, every, "{name}, {asked}");
+            assert_eq!(kept.len() as u64, 2_000 / every + 1, "{name}, {asked}");
+            assert!(kept.len() <= bound);
+            for k in 0..kept.len() {
+                let at = every as usize * k;
+                assert_eq!(kept.t[k].to_bits(), full.t[at].to_bits());
+                assert_eq!(kept.q[k], full.q[at]);
+                assert_eq!(kept.tau[k], full.tau[at]);
+                assert_eq!(kept.tau_ext[k], full.tau_ext[at]);
+                if with_s {
+                    assert_eq!(kept.s[k], full.s[at]);
+                }
+            }
+            assert_eq!(
+                kept.metrics, full.metrics,
+                "{name}: metrics over every sample"
+            );
+            if every > 1 {
+                let md = fcm_sim::summary::summary_markdown(std::slice::from_ref(&kept));
+                let line = format!(
+                    "- `{name}`: every {} ({} kept,",
+                    fcm_sim::summary::ordinal(every),
+                    kept.len()
+                );
+                assert!(md.contains(&line), "{md}");
+            }
+        }
+        assert!(!fcm_sim::summary::summary_markdown(&[full]).contains("## Long runs"));
+    }
+    assert_eq!(
+        [1, 2, 3, 4, 11, 12, 13, 21, 22, 23, 32, 101, 111].map(fcm_sim::summary::ordinal),
+        [
+            "1st", "2nd", "3rd", "4th", "11th", "12th", "13th", "21st", "22nd", "23rd", "32nd",
+            "101st", "111th"
+        ]
+    );
+    // a sink that breaks stops the run there
+    let s = find(&shipped(with_duration("2 s")), "pd").clone();
+    let mut seen = 0;
+    let stopped = s.run_into(|_| {}, &mut |_| {
+        seen += 1;
+        if seen == 5 {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    });
+    assert_eq!(
+        stopped.unwrap_err(),
+        fcm_sim::simulate::SimError::Stopped(0.004)
+    );
+}
+
+/// The loop evaluates the disturbance once where the sample and the solver's first stage
+/// meet (same `t`, same `q`), and again at that stage when the plant's `sample` moved the
+/// state: RK4 then calls it 1 + 3 or 1 + 4 times a period.
+#[test]
+fn the_disturbance_at_the_sample_is_reused_only_where_the_state_did_not_move() {
+    use std::cell::Cell;
+    struct Counted<'a>(&'a Cell<u64>);
+    impl Disturbance<1> for Counted<'_> {
+        fn torque(&self, _t: f64, q: &[f64; 1]) -> [f64; 1] {
+            self.0.set(self.0.get() + 1);
+            [-0.5 * q[0]]
+        }
+    }
+    struct Mass(bool);
+    impl Plant<1> for Mass {
+        fn acceleration(&self, _q: &[f64; 1], _qd: &[f64; 1], tau: &[f64; 1]) -> Option<[f64; 1]> {
+            Some([tau[0]])
+        }
+        fn sample(&self, x: &mut [[f64; 1]; 2], _tau: &[f64; 1], _ext: &[f64; 1]) {
+            if self.0 {
+                x[0][0] += 1e-9;
+            }
+        }
+    }
+    struct Pd;
+    impl Controller<1> for Pd {
+        fn command(
+            &self,
+            q: &[f64; 1],
+            qd: &[f64; 1],
+            des: &Setpoint<1>,
+            _e: &[f64; 1],
+        ) -> Command<1> {
+            Command {
+                tau: [10.0 * (des.q[0] - q[0]) - 2.0 * qd[0]],
+                s: None,
+            }
+        }
+    }
+    let settings = settings1(
+        1.0,
+        Sampling::ZeroOrderHold(100.0),
+        Integrator::Rk4 { substeps: 1 },
+    );
+    let step = |t: f64| Setpoint {
+        q: [if t > 0.0 { 1.0 } else { 0.0 }],
+        qd: [0.0],
+        qdd: [0.0],
+    };
+    for (moves, per_period) in [(false, 4), (true, 5)] {
+        let calls = Cell::new(0);
+        let run = simulate(&Mass(moves), &Pd, &Counted(&calls), step, &settings, |_| {}).unwrap();
+        assert_eq!(run.t.len(), 101);
+        // 100 periods, and the sample at t = 1 s
+        assert_eq!(calls.get(), 100 * per_period + 1, "moves: {moves}");
+    }
+}
+
+/// `fcm simulate`'s path: the CSVs stream into staged files that replace the old ones only
+/// once every run and figure is done; a failing run leaves the folder as it was, and a
+/// trace that kept a part of its samples cannot be written as if it were whole.
+#[test]
+fn streamed_outputs_replace_the_old_ones_only_when_all_succeed() {
+    let dir = std::env::temp_dir().join(format!("fcm-streamed-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut scenarios: Vec<Scenario> = shipped(with_duration("0.5 s"))
+        .into_iter()
+        .filter(|s| s.name == "pd" || s.name == "smc_jet")
+        .collect();
+    scenarios[1].settings.keep_at_most = 16;
+    std::fs::write(dir.join("pd.csv"), "old").unwrap();
+    let mut failing = scenarios.clone();
+    failing[1].settings.sampling = Sampling::ZeroOrderHold(100.0); // unstable at 100 Hz
+    failing[1].settings.duration = 5.0;
+    let err = fcm_sim::run_all_to(&failing, false, &dir).unwrap_err();
+    assert!(err.0.contains("smc_jet"), "{err}");
+    let names = |dir: &Path| {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(names(&dir), ["pd.csv"], "no staged file is left behind");
+    assert_eq!(std::fs::read_to_string(dir.join("pd.csv")).unwrap(), "old");
+
+    let runs = fcm_sim::run_all_to(&scenarios, false, &dir).unwrap();
+    assert_eq!(std::fs::read_to_string(dir.join("pd.csv")).unwrap(), "old");
+    let traces: Vec<Trace> = runs.iter().map(|(t, _)| t.clone()).collect();
+    assert!(traces[1].kept_every > 1 && traces[1].len() <= 16);
+    let refused =
+        fcm_sim::write_outputs_as(&scenarios, &traces, &dir, fcm_sim::plot::Formats::None)
+            .unwrap_err();
+    assert!(
+        refused.contains("smc_jet") && refused.contains("streamed"),
+        "{refused}"
+    );
+    let (summary, written) =
+        fcm_sim::write_streamed_outputs(&scenarios, runs, &dir, fcm_sim::plot::Formats::None)
+            .unwrap();
+    assert!(summary.contains("## Long runs"));
+    assert_eq!(names(&dir), ["pd.csv", "smc_jet.csv", "summary.md"]);
+    assert_eq!(written.len(), 3);
+    // each CSV is that of the whole run
+    for s in &scenarios {
+        let mut whole = s.clone();
+        whole.settings.keep_at_most = 0;
+        let trace = whole.run(|_| {}).unwrap();
+        let csv = std::fs::read_to_string(dir.join(format!("{}.csv", s.name))).unwrap();
+        assert_eq!(csv, fcm_sim::csv::trace_csv(&trace, 1), "{}", s.name);
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// The recording rate: the scenario file's `output_rate` (1 kHz in the paper's scenarios),

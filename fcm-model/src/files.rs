@@ -41,6 +41,72 @@ pub fn replace_with(path: &Path, write: impl FnOnce(&Path) -> io::Result<()>) ->
     result
 }
 
+/// A file written over time (e.g. a long simulation's CSV, row by row) that replaces `path`
+/// only when [`Staged::commit`] is called: until then its contents are in [`temp_path`]'s
+/// file, which is removed if the `Staged` is dropped uncommitted (an error, a failed run);
+/// after an interrupted process, the next run removes it ([`remove_stale_temps`]).
+#[derive(Debug)]
+pub struct Staged {
+    path: PathBuf,
+    tmp: PathBuf,
+    file: Option<io::BufWriter<std::fs::File>>,
+}
+
+impl Staged {
+    /// Creates the temporary file of `path`; an error if it exists (another `Staged` of
+    /// this process for the same `path`).
+    pub fn create(path: &Path) -> io::Result<Staged> {
+        let tmp = temp_path(path);
+        let file = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)?;
+        Ok(Staged {
+            path: path.to_path_buf(),
+            tmp,
+            file: Some(io::BufWriter::with_capacity(1 << 16, file)),
+        })
+    }
+
+    /// The file that it will replace.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Where the contents go until then, buffered.
+    pub fn writer(&mut self) -> &mut impl io::Write {
+        self.file
+            .as_mut()
+            .expect("a Staged file is open until committed")
+    }
+
+    /// Flushes the contents to the disk and renames them into place.
+    pub fn commit(mut self) -> io::Result<()> {
+        let file = self
+            .file
+            .take()
+            .expect("a Staged file is open until committed");
+        let result = file
+            .into_inner()
+            .map_err(io::IntoInnerError::into_error)
+            .and_then(|f| f.sync_all())
+            .and_then(|()| std::fs::rename(&self.tmp, &self.path));
+        if result.is_err() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+        result
+    }
+}
+
+impl Drop for Staged {
+    fn drop(&mut self) {
+        if let Some(file) = self.file.take() {
+            drop(file.into_parts()); // closed without writing out the buffer
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
+}
+
 /// Writes `contents` to `path` atomically.
 pub fn write(path: &Path, contents: impl AsRef<[u8]>) -> io::Result<()> {
     replace_with(path, |tmp| std::fs::write(tmp, contents.as_ref()))
@@ -129,6 +195,34 @@ mod tests {
         std::fs::write(temp_path(&path), "ours").unwrap();
         assert_eq!(remove_stale_temps(&dir), 1);
         assert!(!gone.exists() && temp_path(&path).exists() && path.exists());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_staged_file_replaces_only_when_committed() {
+        use std::io::Write as _;
+        let dir = std::env::temp_dir().join(format!("fcm-staged-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("run.csv");
+        write(&path, "old").unwrap();
+        let mut dropped = Staged::create(&path).unwrap();
+        dropped.writer().write_all(b"half a run").unwrap();
+        assert!(temp_path(&path).exists());
+        drop(dropped);
+        assert!(!temp_path(&path).exists());
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "old");
+        let mut staged = Staged::create(&path).unwrap();
+        let twice = Staged::create(&path).unwrap_err();
+        assert_eq!(twice.kind(), io::ErrorKind::AlreadyExists);
+        for k in 0..100_000 {
+            writeln!(staged.writer(), "{k}").unwrap();
+        }
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "old");
+        assert_eq!(staged.path(), path);
+        staged.commit().unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(text.lines().count(), 100_000);
+        assert!(text.ends_with("99999\n") && !temp_path(&path).exists());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -50,16 +50,44 @@ pub fn combine<R: Real, X: OdeState<R>, const K: usize>(x: &X, h: R, terms: [(R,
     out
 }
 
+/// The right-hand side `f(t, x)` of `x' = f(t, x)`. Every `FnMut(R, &X) -> X` closure is
+/// one; a type of one's own whose `eval` is `#[inline(always)]` (which a closure cannot be)
+/// lets a large right-hand side be inlined into each stage, without the state's round trip
+/// through memory at every call.
+pub trait RightHandSide<R, X> {
+    /// `f(t, x)`.
+    fn eval(&mut self, t: R, x: &X) -> X;
+}
+
+impl<R, X, F: FnMut(R, &X) -> X> RightHandSide<R, X> for F {
+    #[inline(always)]
+    fn eval(&mut self, t: R, x: &X) -> X {
+        self(t, x)
+    }
+}
+
 /// One RK4 step of size `h` from `(t, x)`.
 #[inline]
 #[must_use]
 pub fn rk4_step<R: Real, X: OdeState<R>>(f: &mut impl FnMut(R, &X) -> X, t: R, x: &X, h: R) -> X {
+    rk4_step_of(f, t, x, h)
+}
+
+/// [`rk4_step`] on any [`RightHandSide`].
+#[inline(always)]
+#[must_use]
+pub fn rk4_step_of<R: Real, X: OdeState<R>>(
+    f: &mut impl RightHandSide<R, X>,
+    t: R,
+    x: &X,
+    h: R,
+) -> X {
     let half = R::lit(0.5) * h;
     let (one, two) = (R::ONE, R::lit(2.0));
-    let k1 = f(t, x);
-    let k2 = f(t + half, &combine(x, half, [(one, &k1)]));
-    let k3 = f(t + half, &combine(x, half, [(one, &k2)]));
-    let k4 = f(t + h, &combine(x, h, [(one, &k3)]));
+    let k1 = f.eval(t, x);
+    let k2 = f.eval(t + half, &combine(x, half, [(one, &k1)]));
+    let k3 = f.eval(t + half, &combine(x, half, [(one, &k2)]));
+    let k4 = f.eval(t + h, &combine(x, h, [(one, &k3)]));
     combine(
         x,
         h / R::lit(6.0),

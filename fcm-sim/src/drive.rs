@@ -291,11 +291,11 @@ mod tests {
             disturbance: "none".into(),
             joint_names: vec!["a".into()],
             t: vec![0.0, 0.1, 0.2],
-            q: vec![vec![0.0]; 3],
-            q_des: vec![vec![0.0]; 3],
-            qd: vec![vec![0.5]; 3],
-            tau: vec![vec![6.9], vec![-6.9], vec![0.0]],
-            tau_ext: vec![vec![0.0]; 3],
+            q: vec![vec![0.0]; 3].into(),
+            q_des: vec![vec![0.0]; 3].into(),
+            qd: vec![vec![0.5]; 3].into(),
+            tau: vec![vec![6.9], vec![-6.9], vec![0.0]].into(),
+            tau_ext: vec![vec![0.0]; 3].into(),
             ..Trace::default()
         };
         let m = &motor_demand(&trace, &[worm()])[0];
@@ -313,8 +313,8 @@ mod tests {
         assert!((m.held_fraction() - 1.0 / 3.0).abs() < 1e-15);
         // accelerating: the rotor's J N qdd on top
         let mut acc = trace.clone();
-        acc.qd = vec![vec![0.0], vec![0.1], vec![0.2]];
-        acc.tau = vec![vec![0.0]; 3];
+        acc.qd = vec![vec![0.0], vec![0.1], vec![0.2]].into();
+        acc.tau = vec![vec![0.0]; 3].into();
         let m = &motor_demand(&acc, &[worm()])[0];
         assert!((m.torque[1] - 22e-7 * 1150.0 * 1.0).abs() < 1e-15);
     }

@@ -21,11 +21,12 @@
 
 // The state trait, the stage combination and the RK4 step are fcm-runtime's, shared with
 // firmware; this module adds fixed-step runs and Dormand-Prince on top.
-pub use fcm_runtime::integrate::{combine, rk4_step, OdeState};
+pub use fcm_runtime::integrate::{combine, rk4_step, rk4_step_of, OdeState, RightHandSide};
 
 /// `n` RK4 steps of size `(t1 - t0) / n` from `(t0, x)`; the state at `t1`.
+#[inline(always)]
 pub fn rk4<X: OdeState<f64>>(
-    f: &mut impl FnMut(f64, &X) -> X,
+    f: &mut impl RightHandSide<f64, X>,
     t0: f64,
     x: X,
     t1: f64,
@@ -34,7 +35,7 @@ pub fn rk4<X: OdeState<f64>>(
     let h = (t1 - t0) / f64::from(n.max(1));
     let mut x = x;
     for i in 0..n.max(1) {
-        x = rk4_step(f, t0 + f64::from(i) * h, &x, h);
+        x = rk4_step_of(f, t0 + f64::from(i) * h, &x, h);
     }
     x
 }
@@ -88,23 +89,23 @@ pub struct Dopri5Step<X> {
 /// Six new evaluations of `f`.
 #[inline]
 pub fn dopri5_step<X: OdeState<f64>>(
-    f: &mut impl FnMut(f64, &X) -> X,
+    f: &mut impl RightHandSide<f64, X>,
     t: f64,
     x: &X,
     k1: &X,
     h: f64,
 ) -> Dopri5Step<X> {
-    let k2 = f(t + C2 * h, &combine(x, h, [(A21, k1)]));
-    let k3 = f(t + C3 * h, &combine(x, h, [(A31, k1), (A32, &k2)]));
-    let k4 = f(
+    let k2 = f.eval(t + C2 * h, &combine(x, h, [(A21, k1)]));
+    let k3 = f.eval(t + C3 * h, &combine(x, h, [(A31, k1), (A32, &k2)]));
+    let k4 = f.eval(
         t + C4 * h,
         &combine(x, h, [(A41, k1), (A42, &k2), (A43, &k3)]),
     );
-    let k5 = f(
+    let k5 = f.eval(
         t + C5 * h,
         &combine(x, h, [(A51, k1), (A52, &k2), (A53, &k3), (A54, &k4)]),
     );
-    let k6 = f(
+    let k6 = f.eval(
         t + h,
         &combine(
             x,
@@ -113,7 +114,7 @@ pub fn dopri5_step<X: OdeState<f64>>(
         ),
     );
     let x_new = combine(x, h, [(B1, k1), (B3, &k3), (B4, &k4), (B5, &k5), (B6, &k6)]);
-    let k7 = f(t + h, &x_new);
+    let k7 = f.eval(t + h, &x_new);
     let mut zero = *x;
     zero.components_mut().fill(0.0);
     let error = combine(
@@ -252,7 +253,7 @@ fn initial_step<X: OdeState<f64>>(x: &X, k1: &X, span: f64, o: &Dopri5Options) -
 /// estimate one) and returns the step the controller proposes next, so that a caller
 /// restarting the solver at every control sample keeps its step size. Counts go to `stats`.
 pub fn dopri5<X: OdeState<f64>>(
-    f: &mut impl FnMut(f64, &X) -> X,
+    f: &mut impl RightHandSide<f64, X>,
     t0: f64,
     x0: X,
     t1: f64,
@@ -263,7 +264,7 @@ pub fn dopri5<X: OdeState<f64>>(
     let o = options;
     let mut t = t0;
     let mut x = x0;
-    let mut k1 = f(t, &x);
+    let mut k1 = f.eval(t, &x);
     stats.evaluations += 1;
     if *h <= 0.0 || !h.is_finite() {
         *h = initial_step(&x, &k1, t1 - t0, o);

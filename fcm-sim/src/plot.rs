@@ -29,7 +29,7 @@ use plotters::style::{register_font, FontStyle};
 
 use super::scenario::ControllerKind;
 use super::summary::{is_smc, joint_count, joint_name, pd_counterpart};
-use super::trace::Trace;
+use super::trace::{Rows, Trace};
 
 /// The font every figure's text is drawn with.
 const FONT_BYTES: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
@@ -143,9 +143,14 @@ pub fn write_figures_as(
     }
     register_embedded_font()?;
     std::fs::create_dir_all(dir)?;
+    // drawn on every core (each figure on its own); the files listed in figure order
+    let figures = figures(traces);
+    let results = crate::study::parallel_map(&figures, crate::study::threads(), |_, figure| {
+        write_figure(figure, dir, formats)
+    });
     let mut written = Vec::new();
-    for figure in figures(traces) {
-        written.extend(write_figure(&figure, dir, formats)?);
+    for r in results {
+        written.extend(r?);
     }
     Ok(written)
 }
@@ -629,7 +634,7 @@ fn comparison_figure(pd: &Trace, smcs: &[&Trace]) -> Figure {
 }
 
 /// Sample `k` of joint `j` of a per-sample table; NaN if missing (not plotted).
-fn column(rows: &[Vec<f64>], k: usize, j: usize) -> f64 {
+fn column(rows: &Rows, k: usize, j: usize) -> f64 {
     rows.get(k)
         .and_then(|r| r.get(j))
         .copied()
@@ -871,6 +876,18 @@ fn draw_panel<DB: DrawingBackend>(
             full
         }
     };
+    // A series that sweeps its panel's height many times per pixel column (a long run's
+    // oscillation, decimated to its envelope) is drawn 1 px wide: plotters' wider lines
+    // break up on the near-vertical segments such a band is made of.
+    let columns = f64::from(area.dim_in_pixel().0.max(1));
+    let stroke_width = |points: &[(f64, f64)]| -> u32 {
+        let swept: f64 = points.windows(2).map(|w| (w[1].1 - w[0].1).abs()).sum();
+        if !panel.log_y && swept > 2.0 * columns * (y1 - y0) {
+            1
+        } else {
+            2
+        }
+    };
     let mut builder = ChartBuilder::on(area);
     builder
         .caption(&title, (FONT, 20))
@@ -896,7 +913,7 @@ fn draw_panel<DB: DrawingBackend>(
                 .axis_desc_style((FONT, 17))
                 .draw()?;
             for series in &panel.series {
-                let style = series.color.stroke_width(2);
+                let style = series.color.stroke_width(stroke_width(&series.points));
                 let points = series
                     .points
                     .iter()

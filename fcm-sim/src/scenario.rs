@@ -57,7 +57,7 @@
 //! | `plant`         | `"links"`: the commanded torques act on the links (the paper's plant); `"drives"`: through the drive trains, in the loop ([`crate::drive::DrivenPlant`]) | `"links"` |
 //! | `output_rate`   | rate of the recorded samples (CSV rows, figures) | every sample |
 //! | `output_every`  | record every N-th control sample instead | `1`              |
-//! | `max_samples`   | the most samples one experiment records  | [`MAX_SAMPLES`]    |
+//! | `max_samples`   | the most samples one experiment records (CSV rows) | [`MAX_SAMPLES`] |
 //! | `max_steps`     | the most integration steps it takes      | [`MAX_STEPS`]      |
 //!
 //! Every value is checked before anything runs, and every error names the file, line,
@@ -102,7 +102,7 @@ use super::integrate::Dopri5Options;
 use super::simulate::{
     self, Integrator, PdController, RigidBodyPlant, Sampling, Settings, SmcController,
 };
-use super::trace::Trace;
+use super::trace::{Rows, Trace};
 
 /// The controller of an experiment.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -270,16 +270,27 @@ pub struct Scenario {
 impl Scenario {
     /// Runs the experiment; `progress` gets the samples done.
     pub fn run(&self, progress: impl FnMut(u64)) -> Result<Trace, simulate::SimError> {
+        self.run_into(progress, &mut |_| std::ops::ControlFlow::Continue(()))
+    }
+
+    /// [`Scenario::run`], handing every recorded sample to `sink` as it is taken
+    /// ([`Scenario::run_on_into`]).
+    pub fn run_into(
+        &self,
+        progress: impl FnMut(u64),
+        sink: &mut dyn FnMut(&simulate::Sample<DOF>) -> std::ops::ControlFlow<()>,
+    ) -> Result<Trace, simulate::SimError> {
         match (&self.drives, self.drive_loop) {
             (Some(drives), true) => {
                 let joints: [crate::drive::JointDrive; DOF] =
                     core::array::from_fn(|j| crate::drive::JointDrive::new(&drives[j]));
-                self.run_on(
+                self.run_on_into(
                     &crate::drive::DrivenPlant::new(model::Model, joints),
                     progress,
+                    sink,
                 )
             }
-            _ => self.run_on(&RigidBodyPlant(model::Model), progress),
+            _ => self.run_on_into(&RigidBodyPlant(model::Model), progress, sink),
         }
     }
 
@@ -291,6 +302,22 @@ impl Scenario {
         plant: &impl simulate::Plant<DOF>,
         progress: impl FnMut(u64),
     ) -> Result<Trace, simulate::SimError> {
+        self.run_on_into(
+            plant,
+            progress,
+            &mut |_| std::ops::ControlFlow::Continue(()),
+        )
+    }
+
+    /// [`Scenario::run_on`], handing every recorded sample to `sink` as it is taken (a
+    /// streamed CSV: [`crate::csv::push_sample`]); the trace keeps at most
+    /// `settings.keep_at_most` of them.
+    pub fn run_on_into(
+        &self,
+        plant: &impl simulate::Plant<DOF>,
+        progress: impl FnMut(u64),
+        sink: &mut dyn FnMut(&simulate::Sample<DOF>) -> std::ops::ControlFlow<()>,
+    ) -> Result<Trace, simulate::SimError> {
         let traj = &self.trajectory;
         let slew = self.slew;
         let trajectory = move |t: f64| match &slew {
@@ -301,13 +328,14 @@ impl Scenario {
         let run = match self.controller {
             ControllerKind::Pd => {
                 let gains = self.pd.ok_or_else(|| missing(&self.name, "pd"))?;
-                simulate::simulate(
+                simulate::simulate_into(
                     plant,
                     &PdController(gains),
                     disturbance,
                     trajectory,
                     &self.settings,
                     progress,
+                    sink,
                 )?
             }
             ControllerKind::Smc | ControllerKind::SmcRobust => {
@@ -318,7 +346,15 @@ impl Scenario {
                     nominal_scale: self.nominal_scale,
                     knows_disturbance: self.controller == ControllerKind::Smc,
                 };
-                simulate::simulate(plant, &c, disturbance, trajectory, &self.settings, progress)?
+                simulate::simulate_into(
+                    plant,
+                    &c,
+                    disturbance,
+                    trajectory,
+                    &self.settings,
+                    progress,
+                    sink,
+                )?
             }
         };
         let mut trace = Trace::from_run(
@@ -338,8 +374,8 @@ impl Scenario {
         if self.controller == ControllerKind::SmcRobust {
             trace.nominal_scale = Some(self.nominal_scale);
         }
-        trace.motor = run.actuator.iter().map(|r| r.to_vec()).collect();
-        trace.motor_held = run.held.iter().map(|r| r.to_vec()).collect();
+        trace.motor = Rows::from_arrays(&run.actuator);
+        trace.motor_held = Rows::from_arrays(&run.held);
         Ok(trace)
     }
 
@@ -1121,12 +1157,19 @@ impl std::fmt::Display for ScenarioError {
 
 impl std::error::Error for ScenarioError {}
 
-/// The default limit on the samples one experiment records (the CSV rows): the recorded
-/// trace is held in memory (about 0.5 KB a sample), so 2,000,000 samples (2,000 s at the
-/// 1 kHz output rate of `fcm simulate`, 200 s when every 10 kHz sample is recorded) take
-/// about 1 GB; the figures and the summary's metrics cover every simulated sample however
-/// few are recorded. `max_samples` raises it.
-pub const MAX_SAMPLES: u64 = 2_000_000;
+/// The default limit on the samples one experiment records (the CSV rows, about 300 bytes
+/// each for two joints): 10,000,000, about 3 GB of CSV, 2 h 46 min recorded at the 1 kHz
+/// output rate of `fcm simulate` (a run at 10 kHz stops at 5,000 s by [`MAX_STEPS`] first). The CSV is streamed to the disk as the run goes and the run
+/// keeps at most [`KEEP_AT_MOST`] of them in memory (for the figures), so memory does not
+/// grow with it; the summary's metrics cover every simulated sample. `max_samples`
+/// raises it.
+pub const MAX_SAMPLES: u64 = 10_000_000;
+
+/// The most recorded samples a run keeps in memory for its figures and summary
+/// ([`Settings::keep_at_most`]): beyond it, every other one is dropped, as often as needed
+/// (then the summary says so). 100,000 samples of two joints are about 10 MB; a 10 s run
+/// at 1 kHz records 10,001.
+pub const KEEP_AT_MOST: usize = 100_000;
 
 /// The default limit on the integration steps of one experiment (samples times RK4
 /// substeps, or Dormand-Prince steps, accepted and rejected): about a minute of CPU.
@@ -1609,7 +1652,7 @@ pub fn resolve(
             field,
             format!(
                 "{} s at {} Hz, recording every {}, is {} samples; at most {max_samples} are \
-                 recorded (they are held in memory, about 0.5 KB a sample)\nhelp: shorten the \
+                 recorded (CSV rows, about 300 bytes each for two joints)\nhelp: shorten the \
                  run, lower output_rate (`--output-rate`), or raise the limit with \
                  `max_samples = N` (N >= {})",
                 g(duration),
@@ -1617,7 +1660,7 @@ pub fn resolve(
                 if record_every == 1 {
                     "sample".to_string()
                 } else {
-                    format!("{record_every}th")
+                    crate::summary::ordinal(record_every)
                 },
                 g(recorded),
                 g(recorded)
@@ -1999,6 +2042,7 @@ pub fn resolve(
             joint_limits,
             initial_state: None,
             record_every: record_every.try_into().unwrap_or(usize::MAX),
+            keep_at_most: KEEP_AT_MOST,
         },
         trajectory,
         drives,

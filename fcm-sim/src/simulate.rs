@@ -7,6 +7,8 @@
 //! [`PdController`] and [`SmcController`] the paper's controllers on it, and a [`ForceSet`]
 //! of external forces the disturbance.
 
+use core::ops::ControlFlow;
+
 use fcm_runtime::control::{self, Desired, PdGains, SmcGains, SmcModel};
 use fcm_runtime::model::DOF;
 use fcm_runtime::{dynamics, Dynamics};
@@ -79,7 +81,8 @@ pub trait Controller<const N: usize> {
     ) -> Command<N>;
 }
 
-/// An external joint torque `tau_ext(t, q)`.
+/// An external joint torque `tau_ext(t, q)`: a function of `t` and `q` alone (the loop
+/// evaluates it once where the sample and the solver's first stage meet).
 pub trait Disturbance<const N: usize> {
     /// The torque, N m.
     fn torque(&self, t: f64, q: &[f64; N]) -> [f64; N];
@@ -154,9 +157,33 @@ pub struct Settings<const N: usize> {
     /// The state `[q, qd]` at `t = 0`; `None`: the desired state (the paper's case).
     pub initial_state: Option<[[f64; N]; 2]>,
     /// Record every `record_every`-th sample (`k = 0, N, 2N, ...`; 0 is taken as 1); the
-    /// [`Run::metrics`] still cover every sample. Long runs keep a fraction of their
-    /// samples in memory this way: `fcm simulate` records at its output rate.
+    /// [`Run::metrics`] still cover every sample. `fcm simulate` records at its output rate.
     pub record_every: usize,
+    /// Keep at most this many recorded samples in [`Run`] (0: all; an odd number is taken as
+    /// the even one below, and at least 2): once it holds this many,
+    /// every other one is dropped and from then on only every other one kept
+    /// ([`Run::kept_every`] doubles), so that memory stays bounded however long the run.
+    /// Every recorded sample still reaches [`simulate_into`]'s sink.
+    pub keep_at_most: usize,
+}
+
+/// One recorded sample, as [`simulate_into`] hands it to its sink.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample<const N: usize> {
+    /// Time, s.
+    pub t: f64,
+    /// Positions.
+    pub q: [f64; N],
+    /// Desired positions.
+    pub q_des: [f64; N],
+    /// Velocities.
+    pub qd: [f64; N],
+    /// The commanded torque, held until the next sample.
+    pub tau: [f64; N],
+    /// The external torque at the sample.
+    pub tau_ext: [f64; N],
+    /// A sliding-mode controller's sliding variable.
+    pub s: Option<[f64; N]>,
 }
 
 /// Figures of one joint over every sample of a run, recorded or not (accumulated in sample
@@ -179,9 +206,14 @@ pub struct JointMetrics {
     pub samples: u64,
 }
 
-/// The recorded samples of one run, one row per control sample (`k = 0 ..= n`).
+/// The recorded samples of one run that it kept (all of them unless
+/// [`Settings::keep_at_most`] bounds them: then every [`Run::kept_every`]-th).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Run<const N: usize> {
+    /// Of how many recorded samples one is kept (1: all, also 0 in [`Run::default`]; a
+    /// power of 2). The last recorded sample is among the kept ones only if it is on their
+    /// grid.
+    pub kept_every: u64,
     /// Times, s.
     pub t: Vec<f64>,
     /// Positions.
@@ -190,7 +222,7 @@ pub struct Run<const N: usize> {
     pub q_des: Vec<[f64; N]>,
     /// Velocities.
     pub qd: Vec<[f64; N]>,
-    /// Commanded torques (held until the next row).
+    /// Commanded torques (held until the next sample).
     pub tau: Vec<[f64; N]>,
     /// External torques at the sample.
     pub tau_ext: Vec<[f64; N]>,
@@ -217,6 +249,9 @@ pub enum SimError {
     Diverged(f64),
     /// Bad settings.
     Settings(String),
+    /// The sink of [`simulate_into`] stopped the run at this time (e.g. its file could not
+    /// be written).
+    Stopped(f64),
 }
 
 impl std::fmt::Display for SimError {
@@ -232,6 +267,7 @@ impl std::fmt::Display for SimError {
                 "the state is not finite at t = {t} s (is the closed loop unstable at this control rate?)"
             ),
             SimError::Settings(m) => f.write_str(m),
+            SimError::Stopped(t) => write!(f, "the run was stopped at t = {t} s"),
         }
     }
 }
@@ -241,6 +277,30 @@ impl std::error::Error for SimError {}
 impl From<IntegrateError> for SimError {
     fn from(e: IntegrateError) -> Self {
         SimError::Integrate(e)
+    }
+}
+
+impl<const N: usize> Run<N> {
+    /// Keeps every other kept sample (the first, the third, ...) and from then on every
+    /// other one: the kept samples stay on a regular grid of twice the spacing.
+    fn decimate(&mut self) {
+        fn keep_even<T>(v: &mut Vec<T>) {
+            let mut i = 0;
+            v.retain(|_| {
+                i += 1;
+                i % 2 == 1
+            });
+        }
+        keep_even(&mut self.t);
+        keep_even(&mut self.q);
+        keep_even(&mut self.q_des);
+        keep_even(&mut self.qd);
+        keep_even(&mut self.tau);
+        keep_even(&mut self.tau_ext);
+        keep_even(&mut self.s);
+        keep_even(&mut self.actuator);
+        keep_even(&mut self.held);
+        self.kept_every *= 2;
     }
 }
 
@@ -264,7 +324,36 @@ pub fn simulate<const N: usize, P, C, D, T>(
     disturbance: &D,
     trajectory: T,
     settings: &Settings<N>,
+    progress: impl FnMut(u64),
+) -> Result<Run<N>, SimError>
+where
+    P: Plant<N>,
+    C: Controller<N>,
+    D: Disturbance<N>,
+    T: Fn(f64) -> Setpoint<N>,
+{
+    simulate_into(
+        plant,
+        controller,
+        disturbance,
+        trajectory,
+        settings,
+        progress,
+        |_| ControlFlow::Continue(()),
+    )
+}
+
+/// [`simulate`], handing every recorded sample to `sink` as it is taken (e.g. to stream
+/// it to a file), whether or not the [`Run`] keeps it. A sink that returns
+/// `ControlFlow::Break` stops the run: [`SimError::Stopped`].
+pub fn simulate_into<const N: usize, P, C, D, T>(
+    plant: &P,
+    controller: &C,
+    disturbance: &D,
+    trajectory: T,
+    settings: &Settings<N>,
     mut progress: impl FnMut(u64),
+    mut sink: impl FnMut(&Sample<N>) -> ControlFlow<()>,
 ) -> Result<Run<N>, SimError>
 where
     P: Plant<N>,
@@ -286,8 +375,14 @@ where
     }
     let n = (settings.duration * rate).round() as u64;
     let every = settings.record_every.max(1) as u64;
-    let cap = (n / every) as usize + 1;
+    // even, so that the sample being kept when the run decimates is on the new grid
+    let keep_at_most = match settings.keep_at_most {
+        0 => usize::MAX,
+        k => (k & !1).max(2),
+    };
+    let cap = ((n / every) as usize).saturating_add(1).min(keep_at_most);
     let mut run = Run {
+        kept_every: 1,
         t: Vec::with_capacity(cap),
         q: Vec::with_capacity(cap),
         q_des: Vec::with_capacity(cap),
@@ -304,6 +399,8 @@ where
     let mut x: [[f64; N]; 2] = settings.initial_state.unwrap_or([start.q, start.qd]);
     let continuous = matches!(settings.sampling, Sampling::Continuous(_));
     let mut h_next = 0.0;
+    // countdowns to the next recorded and the next kept sample (no division per sample)
+    let (mut to_record, mut to_keep) = (0u64, 0u64);
     for k in 0..=n {
         let t = k as f64 / rate;
         if let Some(limits) = &settings.joint_limits {
@@ -317,6 +414,7 @@ where
         }
         let des = trajectory(t);
         let tau_ext = disturbance.torque(t, &x[0]);
+        let q_ext = x[0];
         let cmd = controller.command(&x[0], &x[1], &des, &tau_ext);
         let mut tau = cmd.tau;
         clamp_torque(&mut tau, &settings.torque_limit);
@@ -334,21 +432,42 @@ where
             }
             m.samples += 1;
         }
-        if k % every == 0 {
-            run.t.push(t);
-            run.q.push(x[0]);
-            run.q_des.push(des.q);
-            run.qd.push(x[1]);
-            run.tau.push(tau);
-            run.tau_ext.push(tau_ext);
-            if let Some(s) = cmd.s {
-                run.s.push(s);
+        if to_record == 0 {
+            to_record = every;
+            let sample = Sample {
+                t,
+                q: x[0],
+                q_des: des.q,
+                qd: x[1],
+                tau,
+                tau_ext,
+                s: cmd.s,
+            };
+            if sink(&sample).is_break() {
+                return Err(SimError::Stopped(t));
             }
-            if let Some((torque, held)) = plant.actuator() {
-                run.actuator.push(torque);
-                run.held.push(held);
+            if to_keep == 0 {
+                if run.t.len() == keep_at_most {
+                    run.decimate();
+                }
+                to_keep = run.kept_every;
+                run.t.push(t);
+                run.q.push(x[0]);
+                run.q_des.push(des.q);
+                run.qd.push(x[1]);
+                run.tau.push(tau);
+                run.tau_ext.push(tau_ext);
+                if let Some(s) = cmd.s {
+                    run.s.push(s);
+                }
+                if let Some((torque, held)) = plant.actuator() {
+                    run.actuator.push(torque);
+                    run.held.push(held);
+                }
             }
+            to_keep -= 1;
         }
+        to_record -= 1;
         if k % 1024 == 1023 {
             progress(k + 1);
         }
@@ -356,25 +475,16 @@ where
             break;
         }
         let t1 = (k + 1) as f64 / rate;
-        let mut failed = false;
-        let mut rhs = |ts: f64, xs: &[[f64; N]; 2]| -> [[f64; N]; 2] {
-            let ext = disturbance.torque(ts, &xs[0]);
-            let u = if continuous {
-                let mut u = controller
-                    .command(&xs[0], &xs[1], &trajectory(ts), &ext)
-                    .tau;
-                clamp_torque(&mut u, &settings.torque_limit);
-                u
-            } else {
-                tau
-            };
-            match plant.driven_acceleration(&xs[0], &xs[1], &u, &ext) {
-                Some(a) => [xs[1], a],
-                None => {
-                    failed = true;
-                    [[f64::NAN; N]; 2]
-                }
-            }
+        let mut rhs = ClosedLoop {
+            plant,
+            controller,
+            disturbance,
+            trajectory: &trajectory,
+            settings,
+            continuous,
+            tau,
+            at_sample: (t, q_ext, tau_ext),
+            failed: false,
         };
         x = match settings.integrator {
             Integrator::Rk4 { substeps } => integrate::rk4(&mut rhs, t, x, t1, substeps),
@@ -382,7 +492,7 @@ where
                 integrate::dopri5(&mut rhs, t, x, t1, &o, &mut h_next, &mut run.stats)?
             }
         };
-        if failed {
+        if rhs.failed {
             return Err(SimError::Dynamics(t));
         }
         if !x.as_flattened().iter().all(|v| v.is_finite()) {
@@ -391,6 +501,66 @@ where
     }
     progress(n + 1);
     Ok(run)
+}
+
+/// The closed loop's `x' = f(t, x)` between two samples, as a named type whose `eval` is
+/// `inline(always)` (a closure cannot be): the integrator's stages are then one straight
+/// run of code, without the state's round trip through memory at every call.
+struct ClosedLoop<'a, const N: usize, P, C, D, T> {
+    plant: &'a P,
+    controller: &'a C,
+    disturbance: &'a D,
+    trajectory: &'a T,
+    settings: &'a Settings<N>,
+    continuous: bool,
+    /// The torque held over the period (zero-order hold).
+    tau: [f64; N],
+    /// `(t, q, tau_ext(t, q))` of the sample: the solver's first stage is at the same time
+    /// and, unless the plant's `sample` moved it, the same `q`.
+    at_sample: (f64, [f64; N], [f64; N]),
+    /// Set once the plant's accelerations were undefined.
+    failed: bool,
+}
+
+impl<const N: usize, P, C, D, T> integrate::RightHandSide<f64, [[f64; N]; 2]>
+    for ClosedLoop<'_, N, P, C, D, T>
+where
+    P: Plant<N>,
+    C: Controller<N>,
+    D: Disturbance<N>,
+    T: Fn(f64) -> Setpoint<N>,
+{
+    #[inline(always)]
+    fn eval(&mut self, ts: f64, xs: &[[f64; N]; 2]) -> [[f64; N]; 2] {
+        let (t0, q0, ext0) = &self.at_sample;
+        let ext = if ts.to_bits() == t0.to_bits()
+            && xs[0]
+                .iter()
+                .zip(q0)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+        {
+            *ext0
+        } else {
+            self.disturbance.torque(ts, &xs[0])
+        };
+        let u = if self.continuous {
+            let mut u = self
+                .controller
+                .command(&xs[0], &xs[1], &(self.trajectory)(ts), &ext)
+                .tau;
+            clamp_torque(&mut u, &self.settings.torque_limit);
+            u
+        } else {
+            self.tau
+        };
+        match self.plant.driven_acceleration(&xs[0], &xs[1], &u, &ext) {
+            Some(a) => [xs[1], a],
+            None => {
+                self.failed = true;
+                [[f64::NAN; N]; 2]
+            }
+        }
+    }
 }
 
 /// A generated model ([`Dynamics`]) as a plant: the forward dynamics of its rigid-body

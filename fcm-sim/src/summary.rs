@@ -31,7 +31,7 @@ pub struct JointStats {
 /// The number of joints of `trace`: its joint names, or the width of its first sample.
 pub fn joint_count(trace: &Trace) -> usize {
     if trace.joint_names.is_empty() {
-        trace.q.first().map_or(0, Vec::len)
+        trace.q.width()
     } else {
         trace.joint_names.len()
     }
@@ -543,6 +543,7 @@ pub fn summary_markdown(traces: &[Trace]) -> String {
     out.push_str(&sliding_section(traces));
     out.push_str(&jet_sign_section(traces));
     out.push_str(&motors_section(traces));
+    out.push_str(&long_runs_section(traces));
 
     out.push_str("\n## Notes\n\n");
     out.push_str(
@@ -845,6 +846,45 @@ fn jet_sign_section(traces: &[Trace]) -> String {
         &rows,
     ));
     out
+}
+
+/// Which runs kept only every n-th recorded sample in memory (none: no section).
+fn long_runs_section(traces: &[Trace]) -> String {
+    let long: Vec<&Trace> = traces.iter().filter(|t| t.kept_every > 1).collect();
+    if long.is_empty() {
+        return String::new();
+    }
+    let mut out = String::from("\n## Long runs\n\n");
+    out.push_str(
+        "These runs recorded more samples than a run keeps in memory \
+         (`fcm_sim::scenario::KEEP_AT_MOST`): their CSVs have every recorded sample, streamed \
+         as they ran, and the tables above that say \"every sample\" are over every simulated \
+         sample; the figures and the motors' table are from the kept ones, every n-th \
+         recorded sample (the last one only if it is on their grid):\n\n",
+    );
+    for t in long {
+        let _ = writeln!(
+            out,
+            "- `{}`: every {} ({} kept, {} s apart)",
+            t.experiment,
+            ordinal(t.kept_every),
+            t.len(),
+            format_value(if t.len() > 1 { t.t[1] - t.t[0] } else { 0.0 })
+        );
+    }
+    out
+}
+
+/// `1st`, `2nd`, `3rd`, `4th`, ..., `11th`, ..., `32nd`.
+pub fn ordinal(n: u64) -> String {
+    let suffix = match (n % 10, n % 100) {
+        (_, 11..=13) => "th",
+        (1, _) => "st",
+        (2, _) => "nd",
+        (3, _) => "rd",
+        _ => "th",
+    };
+    format!("{n}{suffix}")
 }
 
 /// `x` rad/s in rpm.

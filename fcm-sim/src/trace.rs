@@ -2,6 +2,131 @@
 
 use super::scenario::ControllerKind;
 
+/// A table of rows of equal width stored in one allocation: `rows[k]` is row `k`, a slice.
+/// A trace's series are these, so that recording a sample costs no allocation.
+#[derive(Clone, Debug, Default)]
+pub struct Rows<T = f64> {
+    width: usize,
+    data: Vec<T>,
+}
+
+impl<T: Copy> Rows<T> {
+    /// No rows, each `width` wide.
+    pub fn new(width: usize) -> Rows<T> {
+        Rows {
+            width,
+            data: Vec::new(),
+        }
+    }
+
+    /// The rows of fixed-size arrays, in one copy.
+    pub fn from_arrays<const N: usize>(rows: &[[T; N]]) -> Rows<T> {
+        Rows {
+            width: N,
+            data: rows.as_flattened().to_vec(),
+        }
+    }
+
+    /// Appends a row; it must be as wide as the others (the first row of an empty table of
+    /// width 0, e.g. [`Rows::default`], sets the width).
+    ///
+    /// # Panics
+    /// If `row.len()` is not the width.
+    pub fn push(&mut self, row: &[T]) {
+        if self.data.is_empty() && self.width == 0 {
+            self.width = row.len();
+        }
+        assert_eq!(
+            row.len(),
+            self.width,
+            "a row of {} in rows of {}",
+            row.len(),
+            self.width
+        );
+        self.data.extend_from_slice(row);
+    }
+
+    /// The width of each row.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.data.len().checked_div(self.width).unwrap_or(0)
+    }
+
+    /// `true` without rows.
+    pub fn is_empty(&self) -> bool {
+        self.data.is_empty()
+    }
+
+    /// Row `k`, if there is one.
+    pub fn get(&self, k: usize) -> Option<&[T]> {
+        (k < self.len()).then(|| &self[k])
+    }
+
+    /// The rows in order.
+    pub fn iter(&self) -> std::slice::ChunksExact<'_, T> {
+        self.data.chunks_exact(self.width.max(1))
+    }
+
+    /// The rows in order, mutable.
+    pub fn iter_mut(&mut self) -> std::slice::ChunksExactMut<'_, T> {
+        self.data.chunks_exact_mut(self.width.max(1))
+    }
+}
+
+impl<T> std::ops::Index<usize> for Rows<T> {
+    type Output = [T];
+    fn index(&self, k: usize) -> &[T] {
+        &self.data[k * self.width..(k + 1) * self.width]
+    }
+}
+
+impl<T> std::ops::IndexMut<usize> for Rows<T> {
+    fn index_mut(&mut self, k: usize) -> &mut [T] {
+        &mut self.data[k * self.width..(k + 1) * self.width]
+    }
+}
+
+impl<'a, T: Copy> IntoIterator for &'a mut Rows<T> {
+    type Item = &'a mut [T];
+    type IntoIter = std::slice::ChunksExactMut<'a, T>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.iter_mut()
+    }
+}
+
+impl<'a, T: Copy> IntoIterator for &'a Rows<T> {
+    type Item = &'a [T];
+    type IntoIter = std::slice::ChunksExact<'a, T>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.iter()
+    }
+}
+
+/// Equal rows; two tables without rows are equal whatever their width.
+impl<T: PartialEq> PartialEq for Rows<T> {
+    fn eq(&self, other: &Rows<T>) -> bool {
+        self.data == other.data && (self.width == other.width || self.data.is_empty())
+    }
+}
+
+impl<T: Copy> From<Vec<Vec<T>>> for Rows<T> {
+    /// # Panics
+    /// If the rows are not all as wide as the first.
+    fn from(rows: Vec<Vec<T>>) -> Rows<T> {
+        let width = rows.first().map_or(0, Vec::len);
+        let mut data = Vec::with_capacity(width * rows.len());
+        for r in &rows {
+            assert_eq!(r.len(), width, "a row of {} in rows of {width}", r.len());
+            data.extend_from_slice(r);
+        }
+        Rows { width, data }
+    }
+}
+
 /// Samples of one experiment, one row per control period. Angles in rad, torques in N m.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Trace {
@@ -16,22 +141,22 @@ pub struct Trace {
     /// Sample times, s.
     pub t: Vec<f64>,
     /// Joint positions, `q[sample][joint]`.
-    pub q: Vec<Vec<f64>>,
+    pub q: Rows,
     /// Desired positions.
-    pub q_des: Vec<Vec<f64>>,
+    pub q_des: Rows,
     /// Joint velocities.
-    pub qd: Vec<Vec<f64>>,
+    pub qd: Rows,
     /// Commanded joint torques (held over the control period).
-    pub tau: Vec<Vec<f64>>,
+    pub tau: Rows,
     /// External joint torques of the disturbance, `J^T F`.
-    pub tau_ext: Vec<Vec<f64>>,
+    pub tau_ext: Rows,
     /// SMC's sliding variable (empty for PD).
-    pub s: Vec<Vec<f64>>,
+    pub s: Rows,
     /// The motor torques of a run through the drive trains (`plant = "drives"`), per sample;
     /// empty otherwise.
-    pub motor: Vec<Vec<f64>>,
+    pub motor: Rows,
     /// With [`Trace::motor`]: per sample, the joints whose self-locking gear held the load.
-    pub motor_held: Vec<Vec<bool>>,
+    pub motor_held: Rows<bool>,
     /// The drive trains behind the joints, where the scenario names a drive-train file:
     /// the summary and the figures then show the motors' side ([`crate::drive`]).
     pub drives: Option<Vec<fcm_model::Drive>>,
@@ -45,8 +170,12 @@ pub struct Trace {
     /// links alone): only then do the summary and the figures set the paper's numbers
     /// beside it.
     pub paper_trajectory: bool,
+    /// Of how many recorded samples (CSV rows) one is in the rows above: 1 (or 0, as in
+    /// [`Trace::default`]) when they are all there; a power of 2 when a long run kept only a
+    /// bounded number ([`crate::simulate::Settings::keep_at_most`]), its CSV streamed whole.
+    pub kept_every: u64,
     /// Per joint, the figures over every simulated sample, where the rows above are only
-    /// every `record_every`-th of them (`None`: the rows are all there is, e.g. a trace
+    /// every `record_every`-th of them (and of those every [`Trace::kept_every`]-th) (`None`: the rows are all there is, e.g. a trace
     /// read back from elsewhere). [`Trace::max_abs_error`] and the others use them.
     pub metrics: Option<Vec<super::simulate::JointMetrics>>,
 }
@@ -59,7 +188,7 @@ impl Trace {
 }
 
 impl Trace {
-    /// Converts the samples of a [`super::simulate::Run`] (all of them).
+    /// Converts the samples of a [`super::simulate::Run`] (those it kept).
     pub fn from_run<const N: usize>(
         experiment: &str,
         controller: ControllerKind,
@@ -67,7 +196,7 @@ impl Trace {
         joint_names: &[&str],
         run: &super::simulate::Run<N>,
     ) -> Trace {
-        let rows = |v: &[[f64; N]]| v.iter().map(|r| r.to_vec()).collect::<Vec<_>>();
+        let rows = |v: &[[f64; N]]| Rows::from_arrays(v);
         Trace {
             experiment: experiment.to_string(),
             controller,
@@ -84,9 +213,10 @@ impl Trace {
             boundary_layer: None,
             nominal_scale: None,
             drives: None,
-            motor: Vec::new(),
-            motor_held: Vec::new(),
+            motor: Rows::new(N),
+            motor_held: Rows::new(N),
             metrics: Some(run.metrics.clone()),
+            kept_every: run.kept_every,
         }
     }
 
