@@ -130,6 +130,21 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
             )))
         }
     };
+    if appendix {
+        // `<name>_appendix` is the appendix run's CSV: it must not be an experiment's own
+        for s in scenarios.iter().filter(|s| !s.drive_loop) {
+            let twin = format!("{}_appendix", s.name);
+            if scenarios.iter().any(|o| o.name == twin) {
+                return Err(Failure(format!(
+                    "error: --plant appendix runs `{}` again as `{twin}`, which is also an \
+                     experiment of {}: both would write {twin}.csv\n = help: rename one, or \
+                     select the experiments with --experiment",
+                    s.name,
+                    args.scenarios.display()
+                )));
+            }
+        }
+    }
     let started = Instant::now();
     // each CSV is streamed to the disk as its experiment runs, and put in place at the end
     let mut runs = run_all_to(&scenarios, std::io::stderr().is_terminal(), &args.out)

@@ -964,6 +964,33 @@ fn montecarlo_is_reproducible_from_its_seed_and_sweep_writes_its_table() {
     assert!(dir.join("sim/pd_appendix.csv").exists());
     let o = fcm(&["simulate", "--plant", "wrong", "--out", &out]);
     assert!(String::from_utf8_lossy(&o.stderr).contains("--plant wrong"));
+    // an experiment of the file named like an appendix run: refused before anything runs
+    let frozen = std::fs::read_to_string(scenarios).unwrap();
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/fcm.toml");
+    let twin = frozen.replace(
+        "model = \"../../models/fcm.toml\"",
+        &format!("model = {:?}", model.display().to_string()),
+    ) + "\n[[experiment]]\nname = \"pd_appendix\"\ncontroller = \"pd\"\n";
+    let twin_path = dir.join("twin.toml");
+    std::fs::write(&twin_path, twin).unwrap();
+    let twin_out = dir.join("twin");
+    let o = fcm(&[
+        "simulate",
+        "--scenarios",
+        &twin_path.display().to_string(),
+        "--plant",
+        "appendix",
+        "--duration",
+        "0.05 s",
+        "--out",
+        &twin_out.display().to_string(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("both would write pd_appendix.csv"),
+        "{err}"
+    );
+    assert!(!twin_out.exists(), "nothing written");
 
     let out = dir.join("sweep").display().to_string();
     let o = fcm(&[
