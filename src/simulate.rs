@@ -148,7 +148,7 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
     let started = Instant::now();
     // each CSV is streamed to the disk as its experiment runs, and put in place at the end
     let mut runs = run_all_to(&scenarios, std::io::stderr().is_terminal(), &args.out)
-        .map_err(|e| Failure(e.to_string()))?;
+        .map_err(|e| Failure(format!("error: {e}")))?;
     if appendix {
         let (more, more_runs) = run_appendix(&scenarios, &args.out)?;
         scenarios.extend(more);
@@ -156,8 +156,8 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
     }
     let simulated = started.elapsed();
 
-    let (summary, written) =
-        write_streamed_outputs(&scenarios, runs, &args.out, formats).map_err(Failure)?;
+    let (summary, written) = write_streamed_outputs(&scenarios, runs, &args.out, formats)
+        .map_err(|e| Failure(format!("error: {e}")))?;
     let output = started.elapsed() - simulated;
 
     let mut text = summary;
