@@ -2,7 +2,11 @@
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
+
+use signal_hook::consts::SIGINT;
 
 use fcm_sim::plot::Formats;
 use fcm_sim::scenario::{load_scenarios, RawExperiment, Scenario};
@@ -82,6 +86,7 @@ impl SimulateArgs {
 fn run_appendix(
     scenarios: &[Scenario],
     out: &std::path::Path,
+    stop: &AtomicBool,
 ) -> Result<(Vec<Scenario>, Vec<Streamed>), Failure> {
     let mut cases = Vec::new();
     for s in scenarios.iter().filter(|s| !s.drive_loop) {
@@ -92,7 +97,7 @@ fn run_appendix(
         cases.push((copy, plant));
     }
     let traces = fcm_sim::study::parallel_map(&cases, fcm_sim::study::threads(), |_, (s, p)| {
-        run_streaming(s, out, |sink| s.run_on_into(p, |_| {}, sink))
+        run_streaming(s, out, stop, |sink| s.run_on_into(p, |_| {}, sink))
             .map_err(|e| Failure(format!("error: {e}")))
     })
     .into_iter()
@@ -145,14 +150,44 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
             }
         }
     }
+    // Ctrl-C stops the runs at their next sample and removes their partial CSVs, leaving
+    // the outputs as they were; a second Ctrl-C ends the process at once
+    let interrupted = Arc::new(AtomicBool::new(false));
+    for register in [
+        signal_hook::flag::register_conditional_shutdown(SIGINT, 130, Arc::clone(&interrupted))
+            .map(|_| ()),
+        signal_hook::flag::register(SIGINT, Arc::clone(&interrupted)).map(|_| ()),
+    ] {
+        register.map_err(|e| Failure(format!("error: cannot handle Ctrl-C: {e}")))?;
+    }
+    let stopped = || {
+        Failure(format!(
+            "error: interrupted: nothing was written, the outputs in {} are as they were",
+            args.out.display()
+        ))
+    };
     let started = Instant::now();
     // each CSV is streamed to the disk as its experiment runs, and put in place at the end
-    let mut runs = run_all_to(&scenarios, std::io::stderr().is_terminal(), &args.out)
-        .map_err(|e| Failure(format!("error: {e}")))?;
+    let runs = run_all_to(
+        &scenarios,
+        std::io::stderr().is_terminal(),
+        &args.out,
+        &interrupted,
+    );
+    let mut runs = match runs {
+        Err(_) if interrupted.load(Ordering::Relaxed) => return Err(stopped()),
+        r => r.map_err(|e| Failure(format!("error: {e}")))?,
+    };
     if appendix {
-        let (more, more_runs) = run_appendix(&scenarios, &args.out)?;
+        let (more, more_runs) = match run_appendix(&scenarios, &args.out, &interrupted) {
+            Err(_) if interrupted.load(Ordering::Relaxed) => return Err(stopped()),
+            r => r?,
+        };
         scenarios.extend(more);
         runs.extend(more_runs);
+    }
+    if interrupted.load(Ordering::Relaxed) {
+        return Err(stopped());
     }
     let simulated = started.elapsed();
 

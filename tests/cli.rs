@@ -1263,3 +1263,66 @@ fn an_aiming_scenario_slews_to_the_aim_and_holds_it() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Ctrl-C halfway through `fcm simulate`: the runs stop at their next sample, their partial
+/// CSVs are removed and the outputs of the previous run are left as they were.
+#[cfg(unix)]
+#[test]
+fn ctrl_c_leaves_the_outputs_as_they_were() {
+    let dir = std::env::temp_dir().join(format!("fcm-cli-ctrl-c-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("smc_jet.csv"), "the previous run").unwrap();
+    let scenarios = root().join("tests/scenarios/paper.toml");
+    let child = Command::new(env!("CARGO_BIN_EXE_fcm"))
+        .args([
+            "simulate",
+            "--experiment",
+            "smc_jet",
+            "--duration",
+            "4000 s",
+        ])
+        .args(["--plots", "none", "--scenarios"])
+        .arg(&scenarios)
+        .arg("--out")
+        .arg(&dir)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("fcm runs");
+    let hidden = |dir: &Path| {
+        std::fs::read_dir(dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| n.starts_with('.'))
+            .collect::<Vec<_>>()
+    };
+    // the staged CSV appears once the run is under way (the handler is in place by then)
+    let start = std::time::Instant::now();
+    while hidden(&dir).is_empty() {
+        assert!(start.elapsed().as_secs() < 120, "the run never started");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    // bash's own `kill` (a fresh machine need not have procps' /usr/bin/kill)
+    let kill = Command::new("bash")
+        .args(["-c", &format!("kill -INT {}", child.id())])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{err}");
+    assert!(
+        err.contains("error: interrupted: nothing was written"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(dir.join("smc_jet.csv")).unwrap(),
+        "the previous run"
+    );
+    assert!(hidden(&dir).is_empty(), "{:?}", hidden(&dir));
+    assert!(!dir.join("summary.md").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

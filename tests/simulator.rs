@@ -877,7 +877,8 @@ fn streamed_outputs_replace_the_old_ones_only_when_all_succeed() {
     let mut failing = scenarios.clone();
     failing[1].settings.sampling = Sampling::ZeroOrderHold(100.0); // unstable at 100 Hz
     failing[1].settings.duration = 5.0;
-    let err = fcm_sim::run_all_to(&failing, false, &dir).unwrap_err();
+    let go = std::sync::atomic::AtomicBool::new(false);
+    let err = fcm_sim::run_all_to(&failing, false, &dir, &go).unwrap_err();
     assert!(err.0.contains("smc_jet"), "{err}");
     let names = |dir: &Path| {
         let mut v: Vec<String> = std::fs::read_dir(dir)
@@ -890,7 +891,12 @@ fn streamed_outputs_replace_the_old_ones_only_when_all_succeed() {
     assert_eq!(names(&dir), ["pd.csv"], "no staged file is left behind");
     assert_eq!(std::fs::read_to_string(dir.join("pd.csv")).unwrap(), "old");
 
-    let runs = fcm_sim::run_all_to(&scenarios, false, &dir).unwrap();
+    // a stop (Ctrl-C) stops every run and leaves the folder as it was too
+    let stop = std::sync::atomic::AtomicBool::new(true);
+    let err = fcm_sim::run_all_to(&scenarios, false, &dir, &stop).unwrap_err();
+    assert!(err.0.contains("stopped at t = 0 s"), "{err}");
+    assert_eq!(names(&dir), ["pd.csv"]);
+    let runs = fcm_sim::run_all_to(&scenarios, false, &dir, &go).unwrap();
     assert_eq!(std::fs::read_to_string(dir.join("pd.csv")).unwrap(), "old");
     let traces: Vec<Trace> = runs.iter().map(|(t, _)| t.clone()).collect();
     assert!(traces[1].kept_every > 1 && traces[1].len() <= 16);

@@ -38,6 +38,7 @@ pub mod trace;
 use std::io::Write as _;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use fcm_model::files::{self, Staged};
 use fcm_runtime::model::DOF;
@@ -63,23 +64,27 @@ pub fn run_all(scenarios: &[Scenario], show_progress: bool) -> Result<Vec<Trace>
 /// memory stays bounded however long the runs (each trace keeps at most
 /// [`scenario::KEEP_AT_MOST`] samples for the figures). The CSVs are staged: they replace
 /// the files of `dir` when [`write_streamed_outputs`] commits them, and are removed if
-/// dropped (a failed run leaves `dir` as it was).
+/// dropped (a failed run leaves `dir` as it was). Setting `stop` (e.g. on Ctrl-C) stops
+/// every run at its next recorded sample, with an error.
 pub fn run_all_to(
     scenarios: &[Scenario],
     show_progress: bool,
     dir: &Path,
+    stop: &AtomicBool,
 ) -> Result<Vec<Streamed>, RunError> {
     prepare_dir(dir).map_err(RunError)?;
     run_each(scenarios, show_progress, |s, progress| {
-        run_streaming(s, dir, |sink| s.run_into(progress, sink))
+        run_streaming(s, dir, stop, |sink| s.run_into(progress, sink))
     })
 }
 
 /// Runs `s` by `run`, which gets the sink of the recorded samples, streaming them to the
-/// staged CSV `<dir>/<name>.csv`: the trace and that CSV, not yet in place.
+/// staged CSV `<dir>/<name>.csv`: the trace and that CSV, not yet in place. The sink stops
+/// the run once `stop` is set, or when a write fails.
 pub fn run_streaming(
     s: &Scenario,
     dir: &Path,
+    stop: &AtomicBool,
     run: impl FnOnce(&mut dyn FnMut(&Sample<DOF>) -> ControlFlow<()>) -> Result<Trace, SimError>,
 ) -> Result<Streamed, RunError> {
     let path = dir.join(format!("{}.csv", s.name));
@@ -94,6 +99,9 @@ pub fn run_streaming(
     let mut failed: Option<std::io::Error> = None;
     let mut line = String::with_capacity(512);
     let result = run(&mut |sample| {
+        if stop.load(Ordering::Relaxed) {
+            return ControlFlow::Break(());
+        }
         line.clear();
         csv::push_sample(&mut line, sample, with_s);
         match staged.writer().write_all(line.as_bytes()) {
