@@ -25,6 +25,24 @@ fn parse(out: &std::process::Output) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).expect("valid JSON")
 }
 
+/// A JSON array of numbers.
+fn numbers(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
+        .expect("an array")
+        .iter()
+        .map(|x| x.as_f64().expect("a number"))
+        .collect()
+}
+
+/// A JSON array of rows of numbers.
+fn matrix(v: &serde_json::Value) -> Vec<Vec<f64>> {
+    v.as_array()
+        .expect("an array of rows")
+        .iter()
+        .map(numbers)
+        .collect()
+}
+
 fn list(v: &[f64]) -> String {
     v.iter()
         .map(|x| format!("{x:e}"))
@@ -165,20 +183,12 @@ fn linearize_agrees_with_the_dynamics_and_with_integration() {
         "--json",
     ]);
     let v = parse(&out);
-    let matrix = |k: &str| -> Vec<Vec<f64>> {
-        v[k].as_array()
-            .unwrap_or_else(|| panic!("no {k}"))
-            .iter()
-            .map(|r| {
-                r.as_array()
-                    .unwrap()
-                    .iter()
-                    .map(|x| x.as_f64().unwrap())
-                    .collect()
-            })
-            .collect()
-    };
-    let (a, b, ad, bd) = (matrix("A"), matrix("B"), matrix("Ad"), matrix("Bd"));
+    let (a, b, ad, bd) = (
+        matrix(&v["A"]),
+        matrix(&v["B"]),
+        matrix(&v["Ad"]),
+        matrix(&v["Bd"]),
+    );
     assert_eq!((a.len(), a[0].len(), b.len(), b[0].len()), (4, 4, 4, 2));
     // x = (q, qd): the first rows are the identity on qd, the last the dynamics
     let f = |x: &[f64; 4], u: &[f64; 2]| -> [f64; 4] {
@@ -346,15 +356,8 @@ fn linearize_includes_the_drive_trains_friction() {
         "--json",
     ]);
     let v = parse(&out);
-    let row = |x: &serde_json::Value| -> Vec<f64> {
-        x.as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x.as_f64().unwrap())
-            .collect()
-    };
-    let a: Vec<Vec<f64>> = v["A"].as_array().unwrap().iter().map(row).collect();
-    let tau: [f64; 4] = row(&v["tau"]).try_into().unwrap();
+    let a = matrix(&v["A"]);
+    let tau: [f64; 4] = numbers(&v["tau"]).try_into().unwrap();
     let qdd = |q: &[f64; 4], qd: &[f64; 4]| -> [f64; 4] {
         let f = generated::joint_friction(qd);
         generated::forward_dynamics(q, qd, &std::array::from_fn(|i| tau[i] - f[i]))
@@ -1131,12 +1134,7 @@ fn aim_prints_both_solutions_and_json_and_refuses_what_it_cannot_hit() {
         "high",
     ]));
     assert_eq!(v["solution"], "high");
-    let q: Vec<f64> = v["q"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect();
+    let q = numbers(&v["q"]);
     assert_eq!(q.len(), 2);
     assert!(
         (q[0] - 0.5f64.atan()).abs() < 1e-12,
@@ -1217,12 +1215,7 @@ fn an_aiming_scenario_slews_to_the_aim_and_holds_it() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(dir.join("fig/aim.png").exists() && dir.join("fig/aim.svg").exists());
     let v = parse(&fcm(&["aim", "--target", "10,5,1", "--json"]));
-    let q: Vec<f64> = v["q"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect();
+    let q = numbers(&v["q"]);
     let out = dir.join("out").display().to_string();
     let o = fcm(&[
         "simulate",
