@@ -13,6 +13,18 @@ use common::{max_abs, rel_err, State};
 const STATES: usize = 1000;
 /// Largest relative error accepted for the `f64` code.
 const TOL_F64: f64 = 1e-12;
+
+/// [`TOL_F64`], but for the derivatives of forward dynamics, `-M^-1 d tau / d x`: a product
+/// whose terms can be much larger than its result where `M` is ill-conditioned (up to
+/// 1.6e-12 of the result's size on the test models: the PUMA's wrist near `q5 = 0`, the
+/// cannon with its drives' armature), checked against the size of the terms at 1e-12 in
+/// `derivatives.rs`.
+fn tol_f64(function: &str) -> f64 {
+    match function {
+        "forward_dynamics_derivatives.1" | "forward_dynamics_derivatives.2" => 1e-11,
+        _ => TOL_F64,
+    }
+}
 /// Largest relative error accepted for the `f32` code (against the `f64` reference).
 const TOL_F32: f64 = 1e-4;
 
@@ -120,7 +132,7 @@ fn report<const N: usize>(model: &str, e64: &[Errors<N>], e32: &[Errors<N>]) {
     println!("{table}");
     let mut failures = Vec::new();
     for (name, (a, b)) in names.iter().zip(e64.iter().zip(e32)) {
-        for (kind, e, tol) in [("f64", a, TOL_F64), ("f32", b, TOL_F32)] {
+        for (kind, e, tol) in [("f64", a, tol_f64(name)), ("f32", b, TOL_F32)] {
             if e.worst > tol {
                 failures.push(format!(
                     "{model}::{name} ({kind}): relative error {:.3e} > {tol:e} at {:?}",
@@ -199,6 +211,19 @@ macro_rules! crosscheck {
                         }
                         "mass_matrix_inverse" => {
                             vec![dmatrix_rows(&m.clone().cholesky().expect("M positive definite").inverse())]
+                        }
+                        "forward_dynamics_derivatives" => {
+                            // -M^-1 d tau / d x at the reference's own accelerations
+                            let minv = m.clone().cholesky().expect("M positive definite").inverse();
+                            let qdd = reference::forward_dynamics(r, &s.q, &s.qd, &s.tau());
+                            let (dq, dqd) =
+                                reference::inverse_dynamics_derivatives(r, &s.q, &s.qd, qdd.as_slice());
+                            vec![
+                                qdd.as_slice().to_vec(),
+                                dmatrix_rows(&-(&minv * dq)),
+                                dmatrix_rows(&-(&minv * dqd)),
+                                dmatrix_rows(&minv),
+                            ]
                         }
                         "tool_jacobian_dot_qd" => {
                             vec![reference::tool_jacobian_dot_qd(r, &s.q, &s.qd).as_slice().to_vec()]
@@ -285,12 +310,13 @@ macro_rules! crosscheck {
                         scale[k] = scale[k].max(max_abs(e));
                     }
                 }
-                let mut e64: Vec<Errors<N>> = functions().iter().map(|_| Errors::new()).collect();
+                let names = functions();
+                let mut e64: Vec<Errors<N>> = names.iter().map(|_| Errors::new()).collect();
                 let mut e32 = e64.clone();
                 for s in &states {
                     let reference = expected(&r, s);
                     for (k, (g, e)) in evaluate::<f64>(s).iter().zip(&reference).enumerate() {
-                        e64[k].record(g, e, scale[k], TOL_F64, s);
+                        e64[k].record(g, e, scale[k], tol_f64(&names[k]), s);
                     }
                     // f32: the same inputs rounded to f32, so only the arithmetic differs
                     let s32 = s.rounded_to_f32();

@@ -1,8 +1,8 @@
 //! The generated derivatives and forward dynamics of every test model against finite
 //! differences of the generated functions themselves, and against what they must be: the
-//! runtime's derivatives of forward dynamics against the dual-number oracle of
-//! `fcm-reference` (`-M^-1 d tau / d x` there), `M M^-1 = I`, forward dynamics the inverse of
-//! inverse dynamics. (The generated `dtau_dq`, `dtau_dqd`, `forward_dynamics`,
+//! generated derivatives of forward dynamics against the dual-number oracle of
+//! `fcm-reference` (`-M^-1 d tau / d x` there) and against `-M^-1` times the generated `tau`
+//! derivatives, `M M^-1 = I`, forward dynamics the inverse of inverse dynamics. (The generated `dtau_dq`, `dtau_dqd`, `forward_dynamics`,
 //! `mass_matrix_inverse` and `tool_jacobian_dot_qd` are checked against the reference in
 //! `crosscheck.rs`, with every other output.)
 //!
@@ -220,10 +220,22 @@ macro_rules! derivatives {
                         }
                     }
 
-                    // the runtime's derivatives of forward dynamics
+                    // the derivatives of forward dynamics, one generated function (through the
+                    // runtime's entry point): its qdd and M^-1 those of the single functions and
+                    // its derivatives -M^-1 times the tau derivatives at qdd, to rounding (one
+                    // program shares its products differently)
                     let (a2, da_dq, da_dqd, minv2) =
                         fcm_runtime::dynamics::forward_dynamics_derivatives(&generated::Model, &q, &qd, &tau);
-                    assert_eq!((a2, minv2), (a, minv), "{name}: forward_dynamics_derivatives' qdd and M^-1 are the generated ones");
+                    worst.compare("forward_dynamics_derivatives: qdd = forward_dynamics", &[a2], &[a], TOL_EXACT);
+                    worst.compare("forward_dynamics_derivatives: M^-1 = mass_matrix_inverse", &minv2, &minv, TOL_EXACT);
+                    let (_, dq_at, dqd_at) = generated::inverse_dynamics_derivatives(&q, &qd, &a);
+                    let times_minus_minv = |d: &[[f64; N]; N]| -> [[f64; N]; N] {
+                        std::array::from_fn(|i| std::array::from_fn(|j| -(0..N).map(|k| minv[i][k] * d[k][j]).sum::<f64>()))
+                    };
+                    // relative to the size of the product's terms, as against the oracle below
+                    let terms = |d: &[[f64; N]; N]| N as f64 * max_abs(&minv.concat()) * max_abs(&d.concat());
+                    worst.compare_to("dqdd_dq = -M^-1 dtau_dq(qdd) (over n |M^-1| |dtau_dq|)", &da_dq, &times_minus_minv(&dq_at), terms(&dq_at), TOL_EXACT);
+                    worst.compare_to("dqdd_dqd = -M^-1 dtau_dqd (over n |M^-1| |dtau_dqd|)", &da_dqd, &times_minus_minv(&dqd_at), terms(&dqd_at), TOL_EXACT);
                     let (mut fd_aq, mut fd_aqd, mut fd_atau) = ([[0.0; N]; N], [[0.0; N]; N], [[0.0; N]; N]);
                     for j in 0..N {
                         set_column(&mut fd_aq, j, &central(&|x| generated::forward_dynamics(x, &qd, &tau), &q, j, Step::Trigonometric));

@@ -87,8 +87,10 @@ pub fn dynamics_trait() -> String {
             quote!(#n: &#t)
         });
         let ret = result_type(o, array_type);
+        let allow = (o.result.len() > 3).then(|| quote!(#[allow(clippy::type_complexity)]));
         quote! {
             #(#[doc = #docs])*
+            #allow
             fn #name<R: Real>(&self, #(#params),*) -> #ret;
         }
     });

@@ -196,6 +196,11 @@ pub struct Derivation {
     pub forward_dynamics: Vec<Id>,
     /// `M(q)^-1`, n x n, exactly symmetric.
     pub mass_matrix_inverse: Vec<Vec<Id>>,
+    /// `(d qdd / d q, d qdd / d qd)` at the forward dynamics' accelerations, functions of
+    /// `(q, qd, tau)`: `-M^-1` times `dtau_dq` (at `qdd` =
+    /// [`Derivation::forward_dynamics`]) and `dtau_dqd`. For code generation only: their
+    /// temporaries are not the simplifier's.
+    pub forward_dynamics_derivatives: (Vec<Vec<Id>>, Vec<Vec<Id>>),
     /// Tool point in the base frame.
     pub tool_position: [Id; 3],
     /// Tool axis (unit) in the base frame.
@@ -455,6 +460,15 @@ fn derive_within(chain: &Chain, options: &DeriveOptions, max_work: u64) -> (Deri
         [rows[0], rows[1], rows[2]]
     };
 
+    // last: its temporaries are not the simplifier's
+    let forward_dynamics_derivatives = derivatives::forward_dynamics_derivatives(
+        &mut b,
+        fresh,
+        (&dtau_dq, &dtau_dqd),
+        (&qdd, &forward_dynamics),
+        &mass_matrix_inverse,
+    );
+
     let exhausted = b.exhausted;
     let values = chain.standard_parameters();
     let standard_parameters: Vec<(Var, Number)> = chain
@@ -491,6 +505,7 @@ fn derive_within(chain: &Chain, options: &DeriveOptions, max_work: u64) -> (Deri
         dtau_dqd,
         forward_dynamics,
         mass_matrix_inverse,
+        forward_dynamics_derivatives,
         tool_position: at_tool.position,
         tool_axis: at_tool.axis,
         tool_jacobian: at_tool.jacobian,

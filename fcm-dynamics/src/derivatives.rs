@@ -184,3 +184,49 @@ pub(crate) fn ltdl_inverse(
         .map(|i| (0..n).map(|j| cols[i.max(j)][i.min(j)]).collect())
         .collect()
 }
+
+/// The derivatives of forward dynamics, `(d qdd / d q, d qdd / d qd)` = `-M^-1 d tau / d x`
+/// at `qdd` = the forward dynamics' accelerations `fd` (Pinocchio's
+/// `computeABADerivatives`): `dtau_dq`'s symbols `qdd` replaced by `fd`, each a temporary,
+/// with `dtau_dq`'s temporaries kept ([`fcm_symbolic::Arena::substitute_keeping_temporaries`]),
+/// times `-minv`. Built for one generated function that factors `M` once; the products
+/// are not simplified (nothing is derived from them).
+pub(crate) fn forward_dynamics_derivatives(
+    b: &mut Builder,
+    fresh: Fresh,
+    (dtau_dq, dtau_dqd): (&[Vec<Id>], &[Vec<Id>]),
+    (qdd, fd): (&[Var], &[Id]),
+    minv: &[Vec<Id>],
+) -> (Vec<Vec<Id>>, Vec<Vec<Id>>) {
+    let n = fd.len();
+    let map: HashMap<Var, Id> = qdd
+        .iter()
+        .zip(fd)
+        .map(|(&v, &e)| (v, fresh.freeze(b, e)))
+        .collect();
+    let flat: Vec<Id> = dtau_dq.iter().flatten().copied().collect();
+    let at_fd = b.ar.substitute_keeping_temporaries(&flat, &map);
+    let at_fd: Vec<&[Id]> = at_fd.chunks(n.max(1)).collect();
+    let mut times_minus_minv = |d: &dyn Fn(usize, usize) -> Id| -> Vec<Vec<Id>> {
+        (0..n)
+            .map(|i| {
+                (0..n)
+                    .map(|j| {
+                        let terms: Vec<(Id, fcm_symbolic::Number)> = (0..n)
+                            .map(|k| {
+                                (
+                                    b.ar.mul(minv[i][k], d(k, j)),
+                                    fcm_symbolic::Number::MINUS_ONE,
+                                )
+                            })
+                            .collect();
+                        b.ar.linear_combination(&terms)
+                    })
+                    .collect()
+            })
+            .collect()
+    };
+    let dq = times_minus_minv(&|k, j| at_fd[k][j]);
+    let dqd = times_minus_minv(&|k, j| dtau_dqd[k][j]);
+    (dq, dqd)
+}

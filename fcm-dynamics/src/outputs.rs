@@ -454,6 +454,42 @@ pub const OUTPUTS: &[Output] = &[
         values: |d| flat(&d.mass_matrix_inverse),
     },
     Output {
+        name: "forward_dynamics_derivatives",
+        doc: "`(qdd, d qdd / d q, d qdd / d qd, M^-1)` in one call, `M` factored once: \
+              forward dynamics as `forward_dynamics`, `M^-1` as `mass_matrix_inverse` \
+              (`d qdd / d tau`), and `d qdd / d x = -M^-1 d tau / d x` at the forward \
+              dynamics' accelerations (Pinocchio's `computeABADerivatives`). Row `i` is \
+              `qdd_i`, column `j` the variable.",
+        inputs: &[Input::Q, Input::Qd, Input::Tau],
+        result: &[
+            Part {
+                shape: JOINTS,
+                units: "rad/s^2 (m/s^2 for prismatic joints)",
+            },
+            Part {
+                shape: SQUARE,
+                units: "1/s^2 (m/(rad s^2) and rad/(m s^2) where prismatic joints are involved)",
+            },
+            Part {
+                shape: SQUARE,
+                units: "1/s (m/(rad s) and rad/(m s) where prismatic joints are involved)",
+            },
+            Part {
+                shape: SQUARE,
+                units: "1/(kg m^2) (1/kg in prismatic rows and columns)",
+            },
+        ],
+        eval_key: None,
+        printing: None,
+        values: |d| {
+            let mut v = d.forward_dynamics.clone();
+            v.extend(flat(&d.forward_dynamics_derivatives.0));
+            v.extend(flat(&d.forward_dynamics_derivatives.1));
+            v.extend(flat(&d.mass_matrix_inverse));
+            v
+        },
+    },
+    Output {
         name: "tool_position",
         doc: "Position of the tool point in the base frame.",
         inputs: &[Input::Q],

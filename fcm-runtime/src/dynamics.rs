@@ -63,35 +63,23 @@ pub fn forward_dynamics<R: Real, const N: usize>(
 }
 
 /// The derivatives of forward dynamics at `(q, qd, tau)`: `(qdd, d qdd / d q, d qdd / d qd,
-/// M^-1)`, where `d qdd / d tau = M^-1` and `d qdd / d x = -M^-1 d tau / d x` at
-/// `qdd` (the inverse dynamics' derivatives, [`Dynamics::inverse_dynamics_derivatives`], at
-/// the forward dynamics' accelerations, as Pinocchio's `computeABADerivatives`). Row `i`
-/// is `qdd_i`, column `j` the variable.
+/// M^-1)`, where `d qdd / d tau = M^-1` and `d qdd / d x = -M^-1 d tau / d x` at the
+/// forward dynamics' accelerations `qdd` (as Pinocchio's `computeABADerivatives`). Row `i`
+/// is `qdd_i`, column `j` the variable. This is the generated
+/// [`Dynamics::forward_dynamics_derivatives`], one straight-line function that factors `M`
+/// once: its `qdd` and `M^-1` are those of [`Dynamics::forward_dynamics`] and
+/// [`Dynamics::mass_matrix_inverse`], and its derivatives those of
+/// [`Dynamics::inverse_dynamics_derivatives`] at `qdd` times `-M^-1`, to rounding (the one
+/// program may pair the factors of its products differently).
 #[must_use]
-#[allow(clippy::type_complexity, clippy::needless_range_loop)]
+#[allow(clippy::type_complexity)]
 pub fn forward_dynamics_derivatives<R: Real, const N: usize>(
     model: &impl Dynamics<N>,
     q: &[R; N],
     qd: &[R; N],
     tau: &[R; N],
 ) -> ([R; N], [[R; N]; N], [[R; N]; N], [[R; N]; N]) {
-    let qdd = model.forward_dynamics(q, qd, tau);
-    let (_, dq, dqd) = model.inverse_dynamics_derivatives(q, qd, &qdd);
-    let minv = model.mass_matrix_inverse(q);
-    let mut a = [[R::ZERO; N]; N];
-    let mut b = [[R::ZERO; N]; N];
-    for i in 0..N {
-        for j in 0..N {
-            let (mut x, mut y) = (R::ZERO, R::ZERO);
-            for k in 0..N {
-                x -= minv[i][k] * dq[k][j];
-                y -= minv[i][k] * dqd[k][j];
-            }
-            a[i][j] = x;
-            b[i][j] = y;
-        }
-    }
-    (qdd, a, b, minv)
+    model.forward_dynamics_derivatives(q, qd, tau)
 }
 
 #[cfg(test)]

@@ -571,7 +571,24 @@ impl Arena {
     /// Replaces symbols by expressions everywhere in `id`.
     pub fn substitute(&mut self, id: Id, map: &HashMap<Var, Id>) -> Id {
         let mut memo: HashMap<Id, Id> = HashMap::new();
-        self.substitute_memo(id, map, &mut memo)
+        self.substitute_memo(id, map, &mut memo, false)
+    }
+
+    /// [`Arena::substitute`] in each of `roots`, sharing one memo, where every rebuilt
+    /// opaque node (a temporary, [`Arena::mark_opaque`]) is opaque again: the result has
+    /// the temporaries of the original, so sums that used a temporary as one term keep it
+    /// as one term instead of taking its terms in. For expressions to be generated, not
+    /// simplified further (the simplifier does not know the new temporaries).
+    pub fn substitute_keeping_temporaries(
+        &mut self,
+        roots: &[Id],
+        map: &HashMap<Var, Id>,
+    ) -> Vec<Id> {
+        let mut memo: HashMap<Id, Id> = HashMap::new();
+        roots
+            .iter()
+            .map(|&id| self.substitute_memo(id, map, &mut memo, true))
+            .collect()
     }
 
     fn substitute_memo(
@@ -579,11 +596,27 @@ impl Arena {
         id: Id,
         map: &HashMap<Var, Id>,
         memo: &mut HashMap<Id, Id>,
+        keep_temporaries: bool,
     ) -> Id {
         if let Some(&r) = memo.get(&id) {
             return r;
         }
-        let r = match self.node(id).clone() {
+        let r = self.substitute_node(id, map, memo, keep_temporaries);
+        if keep_temporaries && self.opaque.contains(&id) && self.as_num(r).is_none() {
+            self.opaque.insert(r);
+        }
+        memo.insert(id, r);
+        r
+    }
+
+    fn substitute_node(
+        &mut self,
+        id: Id,
+        map: &HashMap<Var, Id>,
+        memo: &mut HashMap<Id, Id>,
+        keep: bool,
+    ) -> Id {
+        match self.node(id).clone() {
             Node::Num(_) => id,
             Node::Var(v) => map.get(&v).copied().unwrap_or(id),
             Node::Sum(c, terms) => {
@@ -591,7 +624,7 @@ impl Arena {
                 let cid = self.num(c);
                 parts.push((cid, Number::ONE));
                 for &(t, k) in terms.iter() {
-                    let s = self.substitute_memo(t, map, memo);
+                    let s = self.substitute_memo(t, map, memo, keep);
                     parts.push((s, k));
                 }
                 self.linear_combination(&parts)
@@ -600,27 +633,25 @@ impl Arena {
                 let mut fs = Vec::with_capacity(factors.len() + 1);
                 fs.push(self.num(k));
                 for &(b, e) in factors.iter() {
-                    let s = self.substitute_memo(b, map, memo);
+                    let s = self.substitute_memo(b, map, memo, keep);
                     let p = self.pow(s, e);
                     fs.push(p);
                 }
                 self.product(&fs)
             }
             Node::Sin(x) => {
-                let s = self.substitute_memo(x, map, memo);
+                let s = self.substitute_memo(x, map, memo, keep);
                 self.sin(s)
             }
             Node::Cos(x) => {
-                let s = self.substitute_memo(x, map, memo);
+                let s = self.substitute_memo(x, map, memo, keep);
                 self.cos(s)
             }
             Node::Sqrt(x) => {
-                let s = self.substitute_memo(x, map, memo);
+                let s = self.substitute_memo(x, map, memo, keep);
                 self.sqrt(s)
             }
-        };
-        memo.insert(id, r);
-        r
+        }
     }
 
     /// Evaluates `roots` numerically, with `value(v)` giving each symbol's value.

@@ -74,6 +74,7 @@ unsafe fn exercise<R: Real>(base: *const R) {
     sink(model.inverse_dynamics_derivatives(&q, &qd, &qdd));
     sink(model.forward_dynamics(&q, &qd, &qdd));
     sink(model.mass_matrix_inverse(&q));
+    sink(model.forward_dynamics_derivatives(&q, &qd, &qdd));
     sink(model.tool_position(&q));
     sink(model.tool_axis(&q));
     sink(model.tool_jacobian(&q));
