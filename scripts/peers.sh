@@ -16,6 +16,10 @@
 # numpy sympy==1.14.0` (python3 -m venv V && V/bin/pip install ... the same).
 # PEERS: the harness to copy (default ../shared/peers, read-only; the copy goes to
 # target/peers). Compiling the harness takes about 3 minutes; a run of 30 batches about 5.
+# FCM_RUSTFLAGS: the flags fcm's functions are compiled with (default `-C target-cpu=native`,
+# as the harness compiles Pinocchio with -march=native; `FCM_RUSTFLAGS= scripts/peers.sh`
+# times fcm built for baseline x86-64). Rust never fuses a * b + c into one instruction, so
+# both builds compute the same bits; the native one may use AVX encodings and registers.
 # Prints a markdown table (also written to target/peers/fcm_vs_peers.md); the raw timings
 # are in target/peers/bench.json and bench.log.
 set -euo pipefail
@@ -31,9 +35,12 @@ step() { printf '==> peers: %s\n' "$*" >&2; }
 PREFIX=$("$PY" -c "import cmeel, os; print(os.path.join(os.path.dirname(os.path.dirname(cmeel.__file__)), 'cmeel.prefix'))") ||
     { echo "peers.sh: $PY has no cmeel (pip install pin==4.1.0 libpinocchio==4.1.0 cmeel-eigen==3.4.1 numpy sympy==1.14.0)" >&2; exit 2; }
 
-step "cargo build --release -p fcm-peers"
-(cd "$ROOT" && cargo build --release -q -p fcm-peers)
-LIB="$ROOT/target/release/libfcm_peers.a"
+FCM_RUSTFLAGS="${FCM_RUSTFLAGS--C target-cpu=native}"
+# a target folder of its own: other flags would rebuild the workspace's release build
+CARGO_TARGET="$WORK/cargo-$(printf '%s' "$FCM_RUSTFLAGS" | tr -c 'A-Za-z0-9=_-' '_')"
+step "cargo build --release -p fcm-peers (RUSTFLAGS='$FCM_RUSTFLAGS')"
+(cd "$ROOT" && RUSTFLAGS="$FCM_RUSTFLAGS" cargo build --release -q -p fcm-peers --target-dir "$CARGO_TARGET")
+LIB="$CARGO_TARGET/release/libfcm_peers.a"
 
 rm -rf "$WORK/harness" && mkdir -p "$WORK/harness" && cp -r "$PEERS"/. "$WORK/harness/"
 chmod -R u+w "$WORK/harness"
@@ -400,9 +407,9 @@ step "running: $BATCHES batches of $CALLS calls per function, round-robin"
 FCM_URDF_DUMP="$WORK/harness/urdf_models.txt" ./build/bench_pin_fcm "$BATCHES" "$CALLS" >"$WORK/bench.json" 2>"$WORK/bench.log"
 grep '^check' "$WORK/bench.log" >&2
 
-"$PY" - "$WORK/bench.log" "$BATCHES" "$CALLS" <<'EOF' | tee "$WORK/fcm_vs_peers.md"
+"$PY" - "$WORK/bench.log" "$BATCHES" "$CALLS" "$FCM_RUSTFLAGS" <<'EOF' | tee "$WORK/fcm_vs_peers.md"
 import re, sys
-log, batches, calls = sys.argv[1], sys.argv[2], sys.argv[3]
+log, batches, calls, flags = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4]
 t = {}
 for line in open(log):
     m = re.match(r"(\w+)\s+(\S+)\s+cpu\s+([\d.]+) ns", line)
@@ -410,7 +417,7 @@ for line in open(log):
         t[(m.group(1), m.group(2))] = float(m.group(3))
 names = {"fcm": "cannon (2)", "puma": "PUMA 560 (6)", "panda": "Panda (7)",
          "ur5": "UR5 from URDF (6)", "panda_urdf": "Panda from URDF (7)"}
-print(f"fcm against Pinocchio 4.1 (C++, header-only, -O3 -march=native), same process, round-robin,")
+print(f"fcm (RUSTFLAGS='{flags}') against Pinocchio 4.1 (C++, header-only, -O3 -march=native), same process, round-robin,")
 print(f"64 states, median thread CPU time of {batches} batches of {calls} calls (`scripts/peers.sh`):\n")
 print("| model | function | fcm (ns) | Pinocchio (ns) | Pinocchio / fcm |")
 print("|---|---|---:|---:|---:|")
