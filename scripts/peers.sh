@@ -20,6 +20,8 @@
 # as the harness compiles Pinocchio with -march=native; `FCM_RUSTFLAGS= scripts/peers.sh`
 # times fcm built for baseline x86-64). Rust never fuses a * b + c into one instruction, so
 # both builds compute the same bits; the native one may use AVX encodings and registers.
+# It replaces any RUSTFLAGS of the environment for that build; the first build into its
+# target folder (target/peers/cargo-<flags>) takes a few minutes more.
 # Prints a markdown table (also written to target/peers/fcm_vs_peers.md); the raw timings
 # are in target/peers/bench.json and bench.log.
 set -euo pipefail

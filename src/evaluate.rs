@@ -79,9 +79,8 @@ pub fn mass_matrix_is_positive_definite(d: &Derivation, q: &[f64]) -> bool {
             .is_some()
 }
 
-/// The derivatives of forward dynamics at `(q, qd, tau)`, from the derivation's
-/// `forward_dynamics`, `mass_matrix_inverse` and the inverse dynamics' derivatives at the
-/// accelerations it gives (as `fcm_runtime::dynamics::forward_dynamics_derivatives`).
+/// The derivatives of forward dynamics at `(q, qd, tau)`: the derivation's
+/// `forward_dynamics_derivatives` (what the generated function of that name computes).
 pub fn forward_dynamics_derivatives(
     d: &Derivation,
     q: &[f64],
@@ -90,29 +89,17 @@ pub fn forward_dynamics_derivatives(
 ) -> FdDerivatives {
     let n = d.dof;
     let f = [0.0; 3];
-    let qdd = d.evaluate_with_torques(&d.forward_dynamics, q, qd, tau, &f);
-    let square = |ids: &[Vec<fcm_symbolic::Id>], qdd: &[f64]| -> Vec<Vec<f64>> {
+    let square = |ids: &[Vec<fcm_symbolic::Id>]| -> Vec<Vec<f64>> {
         let flat: Vec<fcm_symbolic::Id> = ids.iter().flatten().copied().collect();
-        let v = d.evaluate(&flat, q, qd, qdd, &f);
+        let v = d.evaluate_with_torques(&flat, q, qd, tau, &f);
         v.chunks(n.max(1)).map(<[f64]>::to_vec).collect()
     };
-    let minv = square(&d.mass_matrix_inverse, &qdd);
-    let times = |dtau: &[Vec<f64>]| -> Vec<Vec<f64>> {
-        (0..n)
-            .map(|i| {
-                (0..n)
-                    .map(|j| -(0..n).map(|k| minv[i][k] * dtau[k][j]).sum::<f64>())
-                    .collect()
-            })
-            .collect()
-    };
-    let dqdd_dq = times(&square(&d.dtau_dq, &qdd));
-    let dqdd_dqd = times(&square(&d.dtau_dqd, &qdd));
+    let (dq, dqd) = &d.forward_dynamics_derivatives;
     FdDerivatives {
-        qdd,
-        dqdd_dq,
-        dqdd_dqd,
-        minv,
+        qdd: d.evaluate_with_torques(&d.forward_dynamics, q, qd, tau, &f),
+        dqdd_dq: square(dq),
+        dqdd_dqd: square(dqd),
+        minv: square(&d.mass_matrix_inverse),
     }
 }
 

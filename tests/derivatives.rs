@@ -228,6 +228,11 @@ macro_rules! derivatives {
                         fcm_runtime::dynamics::forward_dynamics_derivatives(&generated::Model, &q, &qd, &tau);
                     worst.compare("forward_dynamics_derivatives: qdd = forward_dynamics", &[a2], &[a], TOL_EXACT);
                     worst.compare("forward_dynamics_derivatives: M^-1 = mass_matrix_inverse", &minv2, &minv, TOL_EXACT);
+                    for i in 0..N {
+                        for j in 0..i {
+                            assert_eq!(minv2[i][j].to_bits(), minv2[j][i].to_bits(), "{name}: forward_dynamics_derivatives' M^-1 symmetric");
+                        }
+                    }
                     let (_, dq_at, dqd_at) = generated::inverse_dynamics_derivatives(&q, &qd, &a);
                     let times_minus_minv = |d: &[[f64; N]; N]| -> [[f64; N]; N] {
                         std::array::from_fn(|i| std::array::from_fn(|j| -(0..N).map(|k| minv[i][k] * d[k][j]).sum::<f64>()))

@@ -199,6 +199,8 @@ pub(crate) fn forward_dynamics_derivatives(
     minv: &[Vec<Id>],
 ) -> (Vec<Vec<Id>>, Vec<Vec<Id>>) {
     let n = fd.len();
+    // each entry one term where it is used (the solve's entries are temporaries already;
+    // this only keeps it so)
     let map: HashMap<Var, Id> = qdd
         .iter()
         .zip(fd)

@@ -571,38 +571,45 @@ impl Arena {
     /// Replaces symbols by expressions everywhere in `id`.
     pub fn substitute(&mut self, id: Id, map: &HashMap<Var, Id>) -> Id {
         let mut memo: HashMap<Id, Id> = HashMap::new();
-        self.substitute_memo(id, map, &mut memo, false)
+        self.substitute_memo(id, map, &mut memo, None)
     }
 
-    /// [`Arena::substitute`] in each of `roots`, sharing one memo, where every rebuilt
-    /// opaque node (a temporary, [`Arena::mark_opaque`]) is opaque again: the result has
-    /// the temporaries of the original, so sums that used a temporary as one term keep it
-    /// as one term instead of taking its terms in. For expressions to be generated, not
-    /// simplified further (the simplifier does not know the new temporaries).
+    /// [`Arena::substitute`] in each of `roots`, sharing one memo, where every opaque node
+    /// (a temporary, [`Arena::mark_opaque`]) that the substitution rebuilds as a new sum or
+    /// product is opaque too: the result has the temporaries of the original, so sums that
+    /// used a temporary as one term keep it as one term instead of taking its terms in.
+    /// Nodes that existed before the call are never marked. For expressions to be
+    /// generated, not simplified further (the simplifier does not know the new temporaries).
     pub fn substitute_keeping_temporaries(
         &mut self,
         roots: &[Id],
         map: &HashMap<Var, Id>,
     ) -> Vec<Id> {
         let mut memo: HashMap<Id, Id> = HashMap::new();
+        let keep = Some(self.len());
         roots
             .iter()
-            .map(|&id| self.substitute_memo(id, map, &mut memo, true))
+            .map(|&id| self.substitute_memo(id, map, &mut memo, keep))
             .collect()
     }
 
+    /// `keep`: the first node made by [`Arena::substitute_keeping_temporaries`], or `None`.
     fn substitute_memo(
         &mut self,
         id: Id,
         map: &HashMap<Var, Id>,
         memo: &mut HashMap<Id, Id>,
-        keep_temporaries: bool,
+        keep: Option<usize>,
     ) -> Id {
         if let Some(&r) = memo.get(&id) {
             return r;
         }
-        let r = self.substitute_node(id, map, memo, keep_temporaries);
-        if keep_temporaries && self.opaque.contains(&id) && self.as_num(r).is_none() {
+        let r = self.substitute_node(id, map, memo, keep);
+        let rebuilt = keep.is_some_and(|first| r.index() >= first);
+        if rebuilt
+            && self.opaque.contains(&id)
+            && matches!(self.node(r), Node::Sum(..) | Node::Product(..))
+        {
             self.opaque.insert(r);
         }
         memo.insert(id, r);
@@ -614,7 +621,7 @@ impl Arena {
         id: Id,
         map: &HashMap<Var, Id>,
         memo: &mut HashMap<Id, Id>,
-        keep: bool,
+        keep: Option<usize>,
     ) -> Id {
         match self.node(id).clone() {
             Node::Num(_) => id,
@@ -951,5 +958,50 @@ mod tests {
         let r = a.substitute(e, &map);
         let y2 = a.pow(y, 2);
         assert_eq!(r, y2);
+    }
+
+    #[test]
+    fn substitution_keeping_temporaries() {
+        // a temporary t = x + y, one term of e = t + z; x is replaced by w
+        let setup = || {
+            let mut a = Arena::new();
+            let xv = a.symbol("x", VarKind::Position);
+            let x = a.var(xv);
+            let [y, z, w] = ["y", "z", "w"].map(|n| a.named(n, VarKind::Position));
+            let t = a.add(x, y);
+            a.mark_opaque(t);
+            let e = a.add(t, z);
+            (a, HashMap::from([(xv, w)]), e, [y, z, w])
+        };
+        // plainly, the rebuilt t is no temporary and the result takes its terms in
+        let (mut a, map, e, [y, z, w]) = setup();
+        let r = a.substitute(e, &map);
+        assert_eq!(r, a.sum(&[w, y, z]));
+        // kept: the rebuilt t is a temporary, one term of the result, of the same value
+        let (mut a, map, e, [y, z, w]) = setup();
+        let r = a.substitute_keeping_temporaries(&[e], &map)[0];
+        let Node::Sum(_, terms) = a.node(r).clone() else {
+            panic!("a sum");
+        };
+        let t2 = terms.iter().map(|&(id, _)| id).find(|&id| id != z).unwrap();
+        assert_eq!(terms.len(), 2);
+        assert!(a.is_opaque(t2));
+        assert_eq!(t2, a.add(w, y));
+        let value = |v: Var| match a.symbol_name(v) {
+            "w" => 2.0,
+            "y" => 3.0,
+            _ => 5.0,
+        };
+        assert_eq!(a.eval(&[r], &value)[0], 10.0);
+        // an untouched temporary is the same node
+        let uv = a.symbol("u", VarKind::Position);
+        let map = HashMap::from([(uv, w)]);
+        assert_eq!(a.substitute_keeping_temporaries(&[e], &map), vec![e]);
+        // a node that existed before the call is not made a temporary
+        let (mut a, map, e, [y, _, w]) = setup();
+        let wy = a.add(w, y);
+        let r = a.substitute_keeping_temporaries(&[e], &map)[0];
+        assert!(!a.is_opaque(wy));
+        assert!(matches!(a.node(r), Node::Sum(_, terms) if terms.len() == 3));
     }
 }
