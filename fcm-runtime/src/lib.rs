@@ -42,6 +42,10 @@
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
 
+// `std`: the standard library's square root ([`Real`])
+#[cfg(feature = "std")]
+extern crate std;
+
 // Generated code names this crate `fcm_runtime`, here as in its users.
 extern crate self as fcm_runtime;
 

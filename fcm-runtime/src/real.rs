@@ -4,7 +4,11 @@ use core::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
 
 /// A real scalar: `f32` or `f64`. Transcendental functions come from `libm`, except the
 /// `f32` sine and cosine, which are [`crate::trig::sin_cos`] (integer arithmetic, the same
-/// bits on every target); so the trait works without `std`.
+/// bits on every target); so the trait works without `std`. With the crate's `std` feature
+/// the square root is the standard library's: the same correctly rounded value, but one
+/// instruction the compiler schedules, where `libm`'s is an `asm!` block of the legacy SSE
+/// `sqrtsd` (code built with AVX, `-C target-cpu=native`, stalls on it: the Panda's
+/// regressor, 7 square roots, took 2.1x as long).
 pub trait Real:
     Copy
     + PartialOrd
@@ -73,7 +77,14 @@ impl Real for f64 {
     }
     #[inline(always)]
     fn sqrt(self) -> f64 {
-        libm::sqrt(self)
+        #[cfg(feature = "std")]
+        {
+            f64::sqrt(self)
+        }
+        #[cfg(not(feature = "std"))]
+        {
+            libm::sqrt(self)
+        }
     }
     #[inline(always)]
     fn abs(self) -> f64 {
@@ -106,7 +117,14 @@ impl Real for f32 {
     }
     #[inline(always)]
     fn sqrt(self) -> f32 {
-        libm::sqrtf(self)
+        #[cfg(feature = "std")]
+        {
+            f32::sqrt(self)
+        }
+        #[cfg(not(feature = "std"))]
+        {
+            libm::sqrtf(self)
+        }
     }
     #[inline(always)]
     fn abs(self) -> f32 {
@@ -122,6 +140,54 @@ impl Real for f32 {
             f32::from_bits(bound.to_bits() | (bits & 0x8000_0000))
         } else {
             self
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Real;
+
+    /// The square root is the same value with or without the `std` feature: both are the
+    /// correctly rounded IEEE square root (checked against libm's on bit patterns spread
+    /// over every exponent, the signed zeros, infinities, NaN and negative numbers).
+    #[test]
+    fn square_roots_agree_with_libm() {
+        let mut bits: u64 = 0x9E37_79B9_7F4A_7C15;
+        let mut next = || {
+            bits ^= bits << 13;
+            bits ^= bits >> 7;
+            bits ^= bits << 17;
+            bits
+        };
+        let specials = [
+            0.0,
+            -0.0,
+            1.0,
+            4.0,
+            f64::MIN_POSITIVE,
+            5e-324,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -1.0,
+        ];
+        let values = specials
+            .into_iter()
+            .chain((0..100_000).map(|_| f64::from_bits(next())));
+        for x in values {
+            let (a, b) = (Real::sqrt(x), libm::sqrt(x));
+            assert!(
+                a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+                "sqrt({x:e})"
+            );
+            let x = x as f32;
+            let (a, b) = (Real::sqrt(x), libm::sqrtf(x));
+            assert!(
+                a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+                "sqrtf({x:e})"
+            );
         }
     }
 }
