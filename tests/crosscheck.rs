@@ -175,6 +175,7 @@ macro_rules! crosscheck {
             /// kinematics), which shares no code with the symbolic path.
             fn expected(r: &reference::RefModel, s: &State<N>) -> Vec<Vec<f64>> {
                 let m = reference::crba(r, &s.q);
+                let minv = m.clone().cholesky().expect("M positive definite").inverse();
                 let c = reference::coriolis_matrix(r, &s.q, &s.qd);
                 let g = reference::gravity(r, &s.q);
                 let bias = reference::rnea(r, &s.q, &s.qd, &[0.0; N]);
@@ -209,12 +210,9 @@ macro_rules! crosscheck {
                         "forward_dynamics" => {
                             vec![reference::forward_dynamics(r, &s.q, &s.qd, &s.tau()).as_slice().to_vec()]
                         }
-                        "mass_matrix_inverse" => {
-                            vec![dmatrix_rows(&m.clone().cholesky().expect("M positive definite").inverse())]
-                        }
+                        "mass_matrix_inverse" => vec![dmatrix_rows(&minv)],
                         "forward_dynamics_derivatives" => {
                             // -M^-1 d tau / d x at the reference's own accelerations
-                            let minv = m.clone().cholesky().expect("M positive definite").inverse();
                             let qdd = reference::forward_dynamics(r, &s.q, &s.qd, &s.tau());
                             let (dq, dqd) =
                                 reference::inverse_dynamics_derivatives(r, &s.q, &s.qd, qdd.as_slice());

@@ -7,8 +7,8 @@ use core::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
 /// bits on every target); so the trait works without `std`. With the crate's `std` feature
 /// the square root is the standard library's: the same correctly rounded value, but one
 /// instruction the compiler schedules, where `libm`'s is an `asm!` block of the legacy SSE
-/// `sqrtsd` (code built with AVX, `-C target-cpu=native`, stalls on it: the Panda's
-/// regressor, 7 square roots, took 2.1x as long).
+/// `sqrtsd` (code built with AVX, `-C target-cpu=native`, stalls on it: in
+/// `scripts/peers.sh` the Panda's regressor, 7 square roots, took 2.2x as long).
 pub trait Real:
     Copy
     + PartialOrd

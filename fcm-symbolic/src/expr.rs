@@ -604,26 +604,7 @@ impl Arena {
         if let Some(&r) = memo.get(&id) {
             return r;
         }
-        let r = self.substitute_node(id, map, memo, keep);
-        let rebuilt = keep.is_some_and(|first| r.index() >= first);
-        if rebuilt
-            && self.opaque.contains(&id)
-            && matches!(self.node(r), Node::Sum(..) | Node::Product(..))
-        {
-            self.opaque.insert(r);
-        }
-        memo.insert(id, r);
-        r
-    }
-
-    fn substitute_node(
-        &mut self,
-        id: Id,
-        map: &HashMap<Var, Id>,
-        memo: &mut HashMap<Id, Id>,
-        keep: Option<usize>,
-    ) -> Id {
-        match self.node(id).clone() {
+        let r = match self.node(id).clone() {
             Node::Num(_) => id,
             Node::Var(v) => map.get(&v).copied().unwrap_or(id),
             Node::Sum(c, terms) => {
@@ -658,7 +639,16 @@ impl Arena {
                 let s = self.substitute_memo(x, map, memo, keep);
                 self.sqrt(s)
             }
+        };
+        let rebuilt = keep.is_some_and(|first| r.index() >= first);
+        if rebuilt
+            && self.opaque.contains(&id)
+            && matches!(self.node(r), Node::Sum(..) | Node::Product(..))
+        {
+            self.opaque.insert(r);
         }
+        memo.insert(id, r);
+        r
     }
 
     /// Evaluates `roots` numerically, with `value(v)` giving each symbol's value.
